@@ -1,0 +1,12 @@
+"""geodmp_drake: robot grinding skills learned from demonstrations (AL-DMP, Geo-DMP, force RBF on one shared
+phase) and simulated in Drake.
+
+The learning core (this package's top-level modules and :mod:`geodmp_drake.primitives`) needs only numpy and
+scipy; Drake is imported by :mod:`geodmp_drake.systems`, :mod:`geodmp_drake.station` and the diagram builder.
+"""
+from .demonstration import Demonstration, read_csv, resample_by_length, smooth, write_csv
+from .skill import GrindingSkill, SkillConfig, SkillRollout
+
+__all__ = ["Demonstration", "GrindingSkill", "SkillConfig", "SkillRollout", "read_csv", "write_csv", "smooth",
+           "resample_by_length"]
+__version__ = "0.1.0"

@@ -1,0 +1,258 @@
+"""Demonstrations: a grinding motion recorded as time, TCP position, TCP orientation and normal force.
+
+A :class:`Demonstration` holds ``t (K,)`` in seconds, ``position (K, 3)`` in metres, ``quaternion (K, 4)``
+(w, x, y, z) and ``force (K,)`` in newtons, validated on construction.  CSV files use the header
+``t,x,y,z,qw,qx,qy,qz,f``; an optional integer ``demo`` column holds several demonstrations in one file.
+
+The preprocessing the method needs (each function returns new data and never modifies its input):
+
+* :func:`smooth` low-passes position, orientation and force with a Gaussian of fixed *duration*, so the same
+  recording sampled at 100 Hz or 1 kHz is smoothed alike (sensor noise would otherwise inflate path lengths
+  with the sampling rate).
+* :func:`resample_by_length` drops the samples where the pose does not advance (pauses), and resamples the
+  motion at equal steps of the pose-path length of :mod:`geodmp_drake.phase`; it keeps the demonstration's
+  timing as ``t(sigma)`` for replay on the demonstrator's own timing.
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+
+from . import quaternion as quat
+from .phase import pose_path_length
+
+__all__ = ["Demonstration", "LengthSamples", "read_csv", "write_csv", "smooth", "resample_by_length"]
+
+CSV_COLUMNS = ["t", "x", "y", "z", "qw", "qx", "qy", "qz", "f"]
+
+
+def _finite_array(value, name: str, shape_tail: tuple[int, ...]) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail:
+        want = "(K" + "".join(f", {n}" for n in shape_tail) + ")"
+        raise ValueError(f"{name}: expected shape {want}, got shape {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{name}: expected finite values, got {arr[idx]} at index {idx}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Demonstration:
+    """One demonstrated (or generated) grinding motion.
+
+    Parameters
+    ----------
+    t : (K,) strictly increasing times [s].
+    position : (K, 3) TCP positions [m].
+    quaternion : (K, 4) TCP orientations (w, x, y, z); normalized on construction (deviations above 1e-2
+        from unit norm are refused) and made sign-continuous.
+    force : (K,) normal force [N]; zeros if omitted.
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    quaternion: np.ndarray
+    force: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        t = _finite_array(self.t, "t", ())
+        k = len(t)
+        if k < 2:
+            raise ValueError(f"t: expected at least 2 samples, got {k}")
+        dt = np.diff(t)
+        if np.any(dt <= 0.0):
+            i = int(np.argmax(dt <= 0.0))
+            raise ValueError(f"t: expected strictly increasing times, got t[{i}] = {t[i]} and t[{i + 1}] = {t[i + 1]}")
+        p = _finite_array(self.position, "position", (3,))
+        q = quat.as_quaternions(self.quaternion, "quaternion")
+        if q.ndim != 2:
+            raise ValueError(f"quaternion: expected shape (K, 4), got shape {q.shape}")
+        f = np.zeros(k) if self.force is None else _finite_array(self.force, "force", ())
+        for name, arr in (("position", p), ("quaternion", q), ("force", f)):
+            if len(arr) != k:
+                raise ValueError(f"{name}: expected {k} rows (one per time sample), got {len(arr)}")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "position", p)
+        object.__setattr__(self, "quaternion", quat.make_continuous(q))
+        object.__setattr__(self, "force", f)
+        for arr in (self.t, self.position, self.quaternion, self.force):
+            arr.setflags(write=False)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+
+def write_csv(path, demos) -> None:
+    """Write one demonstration or a list of them (then with a ``demo`` column) to ``path``."""
+    many = not isinstance(demos, Demonstration)
+    demos = list(demos) if many else [demos]
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(CSV_COLUMNS + (["demo"] if many else []))
+        for i, d in enumerate(demos):
+            block = np.column_stack([d.t, d.position, d.quaternion, d.force])
+            for row in block:
+                w.writerow([repr(float(v)) for v in row] + ([i] if many else []))
+
+
+def read_csv(path) -> list[Demonstration]:
+    """Read demonstrations from ``path``; returns a list (one element unless there is a ``demo`` column)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"path: expected an existing CSV file, got {str(path)!r}")
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ValueError(f"{path}: expected a header {','.join(CSV_COLUMNS)}, got an empty file")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in CSV_COLUMNS if c not in header]
+    if missing:
+        raise ValueError(f"{path}: header: expected columns {CSV_COLUMNS} (+ optional 'demo'), missing {missing}")
+    try:
+        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+    except ValueError as exc:
+        raise ValueError(f"{path}: expected numeric values in every row: {exc}") from None
+    if data.ndim != 2 or len(data) < 2:
+        raise ValueError(f"{path}: expected at least 2 data rows, got {len(data)}")
+    col = {c: header.index(c) for c in header}
+    groups = [np.arange(len(data))]
+    if "demo" in col:
+        ids = data[:, col["demo"]]
+        if np.any(ids != np.round(ids)):
+            raise ValueError(f"{path}: demo: expected integer demonstration ids, got {ids[ids != np.round(ids)][0]}")
+        groups = [np.flatnonzero(ids == i) for i in dict.fromkeys(ids.tolist())]
+    out = []
+    for g in groups:
+        block = data[g]
+        try:
+            out.append(Demonstration(
+                t=block[:, col["t"]],
+                position=block[:, [col["x"], col["y"], col["z"]]],
+                quaternion=block[:, [col["qw"], col["qx"], col["qy"], col["qz"]]],
+                force=block[:, col["f"]],
+            ))
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+    return out
+
+
+def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
+    """Low-pass a demonstration with a Gaussian of standard deviation ``time_constant`` seconds.
+
+    Position and force are filtered componentwise; the sign-continuous quaternion is filtered componentwise and
+    renormalized (for the small spread within one kernel this equals the intrinsic mean to well below 0.01 deg).
+    Non-uniform sampling is first interpolated to the median step.  Ends are padded by repeating the end samples,
+    so a motion that starts and ends at rest keeps its end points.  ``time_constant = 0`` returns the input.
+    """
+    if not np.isfinite(time_constant) or time_constant < 0.0:
+        raise ValueError(f"time_constant: expected a finite value >= 0 s, got {time_constant}")
+    if time_constant == 0.0:
+        return demo
+    t = demo.t
+    dt = float(np.median(np.diff(t)))
+    uniform = np.allclose(np.diff(t), dt, rtol=1e-6, atol=1e-12)
+    if uniform:
+        tt, p, q, f = t, demo.position, demo.quaternion, demo.force
+    else:
+        tt = np.arange(t[0], t[-1] + 0.5 * dt, dt)
+        tt = tt[tt <= t[-1]]
+        p = np.column_stack([np.interp(tt, t, demo.position[:, i]) for i in range(3)])
+        q = quat.normalize(np.column_stack([np.interp(tt, t, demo.quaternion[:, i]) for i in range(4)]))
+        f = np.interp(tt, t, demo.force)
+    width = time_constant / dt
+    p = gaussian_filter1d(p, width, axis=0, mode="nearest")
+    q = quat.normalize(gaussian_filter1d(q, width, axis=0, mode="nearest"))
+    f = gaussian_filter1d(f, width, mode="nearest")
+    return Demonstration(tt, p, q, f)
+
+
+@dataclass(frozen=True)
+class LengthSamples:
+    """A motion sampled at ``M`` equal steps of the normalized pose-path length ``sigma`` in [0, 1].
+
+    Attributes
+    ----------
+    sigma : (M,) equally spaced from 0 to 1.
+    position, quaternion, force : the motion at ``sigma``.
+    t : (M,) the demonstration's time at ``sigma`` (pauses removed: ``t`` jumps across them).
+    length : total pose-path length [m] (with rotations counted as ``length_scale * angle``).
+    arc_length : total translation arc length [m]; geodesic_length : total rotation angle [rad].
+    length_scale : the metre-per-radian weight used.
+    duration : demonstration duration [s] including pauses.
+    """
+
+    sigma: np.ndarray
+    position: np.ndarray
+    quaternion: np.ndarray
+    force: np.ndarray
+    t: np.ndarray
+    length: float
+    arc_length: float
+    geodesic_length: float
+    length_scale: float
+    duration: float
+
+
+def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_scale: float = 0.1,
+                       pause_fraction: float = 0.05) -> LengthSamples:
+    """Resample ``demo`` at ``n_samples`` equal steps of pose-path length (see :mod:`geodmp_drake.phase`).
+
+    Pauses are removed first: samples whose pose speed is below ``pause_fraction`` times the median moving
+    speed do not advance the path and are dropped (their time is kept in ``t``, which jumps across a pause).
+    Position and force are interpolated linearly in length, orientation by slerp, and the result is smoothed
+    over a few samples in length so the second derivatives the primitives learn from are not polluted by the
+    corners of the interpolation.  Smooth noisy recordings with :func:`smooth` first.
+
+    Raises ``ValueError`` if the path has zero length.
+    """
+    if int(n_samples) != n_samples or n_samples < 10:
+        raise ValueError(f"n_samples: expected an integer >= 10, got {n_samples}")
+    if not np.isfinite(length_scale) or length_scale <= 0.0:
+        raise ValueError(f"length_scale: expected a finite value > 0 m/rad, got {length_scale}")
+    if not 0.0 <= pause_fraction < 1.0:
+        raise ValueError(f"pause_fraction: expected a value in [0, 1), got {pause_fraction}")
+    n_samples = int(n_samples)
+    p, q, f, t = demo.position, demo.quaternion, demo.force, demo.t
+    ds = np.diff(pose_path_length(p, q, length_scale))
+    total = float(ds.sum())
+    scale = max(float(np.ptp(p, axis=0).max()), length_scale * np.pi)
+    if total <= 1e-9 * scale or total <= 1e-12:
+        raise ValueError(f"position/quaternion: expected a path that moves, got a path of length {total:.3g} m")
+    speed = ds / np.diff(t)
+    moving = speed > 1e-12 * scale
+    threshold = pause_fraction * float(np.median(speed[moving])) if moving.any() else 0.0
+    step_keep = speed > threshold
+    keep = np.concatenate([[True], step_keep])
+    s = np.concatenate([[0.0], np.cumsum(np.where(step_keep, ds, 0.0))])[keep]
+    p, q, f, t = p[keep], q[keep], f[keep], t[keep]
+    if s[-1] <= 0.0:
+        raise ValueError(f"position/quaternion: expected a path that moves, got no moving samples")
+    sigma_k = s / s[-1]
+    sigma = np.linspace(0.0, 1.0, n_samples)
+    idx = np.clip(np.searchsorted(sigma_k, sigma, side="right") - 1, 0, len(sigma_k) - 2)
+    frac = (sigma - sigma_k[idx]) / np.maximum(sigma_k[idx + 1] - sigma_k[idx], 1e-300)
+    frac = np.clip(frac, 0.0, 1.0)
+    pos = p[idx] + frac[:, None] * (p[idx + 1] - p[idx])
+    qs = quat.slerp(q[idx], q[idx + 1], frac)
+    fs = f[idx] + frac * (f[idx + 1] - f[idx])
+    ts = t[idx] + frac * (t[idx + 1] - t[idx])
+    # Light smoothing in length removes the kinks of piecewise-linear interpolation (width ~ one input step).
+    width = max(1.0, 0.5 * n_samples / len(sigma_k))
+    pos = gaussian_filter1d(pos, width, axis=0, mode="nearest")
+    qs = quat.normalize(gaussian_filter1d(quat.make_continuous(qs), width, axis=0, mode="nearest"))
+    fs = gaussian_filter1d(fs, width, mode="nearest")
+    arc = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
+    geo = float(quat.distance(q[1:], q[:-1]).sum())
+    return LengthSamples(sigma=sigma, position=pos, quaternion=qs, force=fs, t=ts, length=float(s[-1]),
+                         arc_length=arc, geodesic_length=geo, length_scale=float(length_scale),
+                         duration=demo.duration)

@@ -1,0 +1,243 @@
+"""The transformation systems every primitive shares, written once.
+
+All four DMPs of the project (AL-DMP, Geo-DMP and the time-based baselines Quat-DMP and Riemannian DMP) are the
+same second-order attractor in a normalized progress variable ``u`` in [0, 1]:
+
+    Euclidean:   z' = alpha_z (beta_z (g - y) - z) + f(u),     y' = z
+    Quaternion:  eta' = alpha_z (beta_z e(q) - eta) + f(u),    q' = 1/2 eta * q,   e(q) = 2 log(q_g * conj(q))
+
+with ``' = d/du``.  They differ only in what ``u`` is: the normalized pose-path length ``sigma`` for the
+project's primitives (eq. 10 and 25 with ``L d/ds = d/dsigma``), normalized time ``t / tau`` for the baselines
+(``tau d/dt = d/du``).  The forcing term is ``f(u) = S x(u) Psi(u) W`` with the exponential phase ``x`` and the
+normalized basis ``Psi`` of :mod:`geodmp_drake.phase`, and ``S`` the per-axis goal scaling of :class:`AxisScaling`.
+
+``e(q)`` is *unwrapped* along a motion: a rotation vector and the one 2 pi the other way round the same axis are
+the same rotation, and the shortest-path log jumps between them when the remaining rotation passes a half turn.
+Both learning and integration keep ``e`` continuous (learning unwraps backwards from the goal, where ``e = 0``),
+so the attractor pulls the way the demonstration turned instead of flipping at the cut locus.
+
+Rollouts use semi-implicit Euler on the given grid and plain Python floats in the loop (a 3-vector in numpy
+costs more in call overhead than the arithmetic).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import quaternion as quat
+from ..phase import DEFAULT_ALPHA_X, RbfBasis, phase_variable
+
+__all__ = ["DmpGains", "AxisScaling", "unwrap_rotation_vectors", "choose_branch", "euclidean_rollout",
+           "quaternion_rollout", "ForcingTerm"]
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class DmpGains:
+    """Attractor gains (critically damped by default: beta_z = alpha_z / 4) and the phase decay alpha_x."""
+
+    alpha_z: float = 25.0
+    beta_z: float = 6.25
+    alpha_x: float = DEFAULT_ALPHA_X
+
+    def __post_init__(self):
+        for name in ("alpha_z", "beta_z", "alpha_x"):
+            v = getattr(self, name)
+            if not np.isfinite(v) or v <= 0.0:
+                raise ValueError(f"{name}: expected a finite value > 0, got {v}")
+
+
+@dataclass(frozen=True)
+class AxisScaling:
+    """The paper's ``diag(g - y0)`` forcing-term scaling (eq. 11, 32), guarded against zero components.
+
+    An axis whose demonstrated start-goal offset is below ``threshold`` x (the path's extent along that axis, or
+    the largest extent when that is zero) is *not* scaled (factor 1): dividing by a near-zero offset would amplify
+    noise without bound, and a closed path (start = goal) has no offset at all.  Scaled axes multiply the learned
+    forcing term by ``new offset / demonstrated offset`` when the primitive is generalized to a new start/goal.
+    """
+
+    offset: np.ndarray  # (D,) demonstrated goal - start (in the primitive's own coordinates)
+    scaled: np.ndarray  # (D,) bool
+
+    @classmethod
+    def from_demo(cls, offset: np.ndarray, extent: np.ndarray, threshold: float = 0.1) -> "AxisScaling":
+        offset = np.asarray(offset, dtype=float)
+        extent = np.asarray(extent, dtype=float)
+        ref = np.where(extent > 0.0, extent, max(float(extent.max()), 1e-12))
+        return cls(offset=offset, scaled=np.abs(offset) >= threshold * ref)
+
+    def factors(self, new_offset: np.ndarray) -> np.ndarray:
+        """Per-axis multipliers of the forcing term for a new ``goal - start`` offset."""
+        new_offset = np.asarray(new_offset, dtype=float)
+        safe = np.where(self.scaled, self.offset, 1.0)
+        return np.where(self.scaled, new_offset / safe, 1.0)
+
+
+class ForcingTerm:
+    """``f(u) = x(u) Psi(u) W``: fit from a target on a grid, evaluated on any grid (without the scaling)."""
+
+    def __init__(self, n_basis: int, alpha_x: float, ridge: float = 1e-10):
+        self.basis = RbfBasis(n_basis)
+        self.alpha_x = float(alpha_x)
+        self.ridge = float(ridge)
+        self.weights: np.ndarray | None = None
+
+    def fit(self, u: np.ndarray, target: np.ndarray) -> "ForcingTerm":
+        self.weights = self.basis.fit(u, phase_variable(u, self.alpha_x), target, self.ridge)
+        return self
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        return phase_variable(u, self.alpha_x)[:, None] * (self.basis(u) @ self.weights)
+
+
+def unwrap_rotation_vectors(e: np.ndarray, backwards: bool = True) -> np.ndarray:
+    """Make a sequence of shortest-path rotation vectors (K, 3), |e| <= pi, continuous.
+
+    A rotation vector and the one the other way round the same axis (``e - 2 pi e/|e|``) are the same rotation;
+    the shortest-path log jumps between the two families where the rotation passes a half turn.  Such a jump
+    shows as consecutive vectors more than pi apart; from the fixed end (the last sample with
+    ``backwards=True``: the goal, where ``e`` is ~0) every jump toggles which representative is used.
+    Assumes consecutive samples differ by well under pi (a sampled motion, not a random sequence).
+    """
+    e = np.asarray(e, dtype=float)
+    if len(e) < 2:
+        return e.copy()
+    jump = np.linalg.norm(np.diff(e, axis=0), axis=1) > np.pi  # jump[k]: between samples k and k+1
+    if backwards:
+        parity = np.concatenate([np.cumsum(jump[::-1])[::-1], [0]]) % 2
+    else:
+        parity = np.concatenate([[0], np.cumsum(jump)]) % 2
+    n = np.linalg.norm(e, axis=1)
+    other = e * (1.0 - TWO_PI / np.maximum(n, 1e-12))[:, None]
+    return np.where((parity == 1)[:, None] & (n > 1e-12)[:, None], other, e)
+
+
+def choose_branch(e: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """The representative of the rotation ``e`` (|e| <= pi, or already unwrapped) closest to ``reference``."""
+    n = float(np.linalg.norm(e))
+    if n < 1e-12:
+        return e
+    other = e * (1.0 - TWO_PI / n)
+    return other if np.sum((other - reference) ** 2) < np.sum((e - reference) ** 2) else e
+
+
+def euclidean_rollout(y0, z0, goal, forcing: np.ndarray, du: float, gains: DmpGains):
+    """Integrate the Euclidean DMP on a uniform grid of ``len(forcing)`` points, step ``du``.
+
+    Returns ``y (M, D)``, ``dy/du (M, D)``, ``d2y/du2 (M, D)``.
+    """
+    m, d = forcing.shape
+    az, bz = gains.alpha_z, gains.beta_z
+    y = [float(v) for v in y0]
+    z = [float(v) for v in z0]
+    g = [float(v) for v in goal]
+    fl = forcing.tolist()
+    ys = [None] * m
+    zs = [None] * m
+    acc = [None] * m
+    for k in range(m):
+        fk = fl[k]
+        a = [az * (bz * (g[i] - y[i]) - z[i]) + fk[i] for i in range(d)]
+        ys[k] = y[:]
+        zs[k] = z[:]
+        acc[k] = a
+        z = [z[i] + du * a[i] for i in range(d)]
+        y = [y[i] + du * z[i] for i in range(d)]
+    return np.array(ys), np.array(zs), np.array(acc)
+
+
+def _log2_rel(gw, gx, gy, gz, w, x, y, z):
+    """2 log(g * conj(q)) on the shortest path, as a 3-tuple (world-frame rotation vector from q to g)."""
+    rw = gw * w + gx * x + gy * y + gz * z
+    rx = -gw * x + gx * w - gy * z + gz * y
+    ry = -gw * y + gx * z + gy * w - gz * x
+    rz = -gw * z - gx * y + gy * x + gz * w
+    if rw < 0.0:
+        rw, rx, ry, rz = -rw, -rx, -ry, -rz
+    nu = math.sqrt(rx * rx + ry * ry + rz * rz)
+    s = 2.0 * math.atan2(nu, rw) / nu if nu > 1e-12 else 2.0 / rw
+    return rx * s, ry * s, rz * s
+
+
+def quaternion_rollout(q0, eta0, goal, forcing: np.ndarray, du: float, gains: DmpGains, e0=None):
+    """Integrate the quaternion DMP on a uniform grid of ``len(forcing)`` points, step ``du``.
+
+    ``e0`` is the unwrapped goal error at the start (defaults to the shortest-path one); later steps keep it
+    continuous.  Returns ``q (M, 4)``, ``eta = dq/du as a world-frame rotation rate (M, 3)``, ``deta/du (M, 3)``.
+    """
+    m = len(forcing)
+    az, bz = gains.alpha_z, gains.beta_z
+    w, x, y, z = (float(v) for v in q0)
+    gw, gx, gy, gz = (float(v) for v in goal)
+    ex_p, ey_p, ez_p = _log2_rel(gw, gx, gy, gz, w, x, y, z) if e0 is None else (float(v) for v in e0)
+    nx, ny, nz = (float(v) for v in eta0)
+    fl = forcing.tolist()
+    qs = [None] * m
+    etas = [None] * m
+    acc = [None] * m
+    for k in range(m):
+        ex, ey, ez = _log2_rel(gw, gx, gy, gz, w, x, y, z)
+        n = math.sqrt(ex * ex + ey * ey + ez * ez)
+        if n > 1e-12:  # keep e continuous across the half-turn cut locus
+            c = 1.0 - TWO_PI / n
+            ox, oy, oz = ex * c, ey * c, ez * c
+            if (ox - ex_p) ** 2 + (oy - ey_p) ** 2 + (oz - ez_p) ** 2 < (ex - ex_p) ** 2 + (ey - ey_p) ** 2 + (ez - ez_p) ** 2:
+                ex, ey, ez = ox, oy, oz
+        ex_p, ey_p, ez_p = ex, ey, ez
+        fk = fl[k]
+        ax = az * (bz * ex - nx) + fk[0]
+        ay = az * (bz * ey - ny) + fk[1]
+        aw = az * (bz * ez - nz) + fk[2]
+        qs[k] = (w, x, y, z)
+        etas[k] = (nx, ny, nz)
+        acc[k] = (ax, ay, aw)
+        nx += du * ax
+        ny += du * ay
+        nz += du * aw
+        # q <- exp(du/2 eta) * q
+        vx, vy, vz = 0.5 * du * nx, 0.5 * du * ny, 0.5 * du * nz
+        th = math.sqrt(vx * vx + vy * vy + vz * vz)
+        cw = math.cos(th)
+        sc = math.sin(th) / th if th > 1e-12 else 1.0
+        vx, vy, vz = vx * sc, vy * sc, vz * sc
+        w, x, y, z = (cw * w - vx * x - vy * y - vz * z,
+                      cw * x + vx * w + vy * z - vz * y,
+                      cw * y - vx * z + vy * w + vz * x,
+                      cw * z + vx * y - vy * x + vz * w)
+        nq = math.sqrt(w * w + x * x + y * y + z * z)
+        w, x, y, z = w / nq, x / nq, y / nq, z / nq
+    return np.array(qs), np.array(etas), np.array(acc)
+
+
+def quaternion_rates(q: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """World-frame rotation rate ``eta = dq/du`` (K, 3) of sign-continuous quaternions on a grid ``u``.
+
+    Central differences of ``2 log(q_{k+1} * conj(q_k))`` (one-sided at the ends), exact for a constant rate.
+    """
+    step = 2.0 * quat.log(quat.multiply(q[1:], quat.conjugate(q[:-1])))  # rotation over each interval
+    du = np.diff(u)
+    rate = step / du[:, None]
+    eta = np.empty((len(q), 3))
+    eta[0] = rate[0]
+    eta[-1] = rate[-1]
+    eta[1:-1] = (rate[1:] * du[:-1, None] + rate[:-1] * du[1:, None]) / (du[1:, None] + du[:-1, None])
+    return eta
+
+
+def goal_errors(q: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Unwrapped ``e_k = 2 log(q_g * conj(q_k))`` (K, 3) along a motion ending at ``goal``."""
+    e = 2.0 * quat.log(quat.multiply(goal[None, :], quat.conjugate(q)))
+    return unwrap_rotation_vectors(e, backwards=True)
+
+
+def smoothstep5(s: np.ndarray):
+    """Quintic blend b(s) and its first two derivatives; b(0)=0, b(1)=1, zero slope and curvature at both ends."""
+    s = np.clip(s, 0.0, 1.0)
+    b = s ** 3 * (10 - 15 * s + 6 * s * s)
+    db = 30 * s * s * (1 - s) ** 2
+    ddb = 60 * s * (1 - s) * (1 - 2 * s)
+    return b, db, ddb

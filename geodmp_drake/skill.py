@@ -1,0 +1,247 @@
+"""GrindingSkill: AL-DMP (position), Geo-DMP (orientation) and the force RBF on one shared phase.
+
+    skill = GrindingSkill(n_basis=30).fit(demo)
+    run = skill.execute(feed_rate=0.02, dt=1e-3)            # a Demonstration sampled at 1 kHz
+    skill.save("chamfer.npz"); GrindingSkill.load("chamfer.npz")
+
+Fitting smooths the demonstration (:func:`~geodmp_drake.demonstration.smooth`), removes its pauses and resamples it at
+equal steps of pose-path length (:func:`~geodmp_drake.demonstration.resample_by_length`), then fits each primitive
+as a function of that one progress ``sigma``.  A rollout integrates the primitives once on the ``sigma`` grid
+(:class:`SkillRollout`): since nothing in them depends on time, execution at any feed rate, or online in a Drake
+diagram, only maps time to ``sigma`` (:mod:`geodmp_drake.timing`) and reads the rollout there.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from . import quaternion as quat
+from .demonstration import Demonstration, LengthSamples, resample_by_length, smooth
+from .primitives import AlDmp, DmpGains, ForceRbf, GeoDmp
+from .primitives.validation import check_quaternion, check_vector
+from .timing import check_rates, time_parametrize
+
+__all__ = ["GrindingSkill", "SkillRollout", "SkillConfig"]
+
+
+@dataclass(frozen=True)
+class SkillConfig:
+    """Hyper-parameters of a :class:`GrindingSkill`.
+
+    n_basis : basis functions per primitive (position, orientation, force).
+    length_scale : metres per radian in the pose-path metric of the shared phase (about the tool length).
+    n_samples : grid points in ``sigma`` for learning and for rollouts.
+    smoothing : std [s] of the Gaussian low-pass applied to the demonstration before anything is differentiated.
+    converge : fraction of the path over which the end residual is blended out (0 disables).
+    alpha_z, beta_z, alpha_x : DMP gains.
+    """
+
+    n_basis: int = 30
+    length_scale: float = 0.1
+    n_samples: int = 2000
+    smoothing: float = 0.05
+    converge: float = 0.1
+    alpha_z: float = 25.0
+    beta_z: float = 6.25
+    alpha_x: float = float(np.log(100.0))
+
+    def __post_init__(self):
+        if int(self.n_basis) != self.n_basis or self.n_basis < 2:
+            raise ValueError(f"n_basis: expected an integer >= 2, got {self.n_basis}")
+        if int(self.n_samples) != self.n_samples or self.n_samples < max(10, 4 * self.n_basis):
+            raise ValueError(f"n_samples: expected an integer >= {max(10, 4 * self.n_basis)} (4 per basis "
+                             f"function), got {self.n_samples}")
+        if not 0.0 <= self.converge < 1.0:
+            raise ValueError(f"converge: expected a fraction in [0, 1), got {self.converge}")
+
+    @property
+    def gains(self) -> DmpGains:
+        return DmpGains(self.alpha_z, self.beta_z, self.alpha_x)
+
+
+@dataclass(frozen=True)
+class SkillRollout:
+    """The three primitives integrated on a uniform ``sigma`` grid (M,).
+
+    position (M, 3), dposition = dp/dsigma, ddposition = d2p/dsigma2; quaternion (M, 4), eta = world-frame
+    dq/dsigma (M, 3), deta (M, 3); force (M,).  residual_position [m] and residual_rotation [rad] are what the
+    convergence blend removed at the goal.
+    """
+
+    sigma: np.ndarray
+    position: np.ndarray
+    dposition: np.ndarray
+    ddposition: np.ndarray
+    quaternion: np.ndarray
+    eta: np.ndarray
+    deta: np.ndarray
+    force: np.ndarray
+    residual_position: float
+    residual_rotation: float
+
+    def sample(self, sigma) -> dict:
+        """Interpolate the rollout at ``sigma`` (clipped to [0, 1]); quaternions by slerp."""
+        s = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, 1.0)
+        grid = self.sigma
+        k = np.clip(np.searchsorted(grid, s, side="right") - 1, 0, len(grid) - 2)
+        a = (s - grid[k]) / (grid[k + 1] - grid[k])
+
+        def lerp(v):
+            return v[k] + (a[:, None] if v.ndim == 2 else a) * (v[k + 1] - v[k])
+
+        return {
+            "position": lerp(self.position), "dposition": lerp(self.dposition), "ddposition": lerp(self.ddposition),
+            "quaternion": quat.slerp(self.quaternion[k], self.quaternion[k + 1], a),
+            "eta": lerp(self.eta), "deta": lerp(self.deta), "force": lerp(self.force),
+        }
+
+    @property
+    def translation_rate(self) -> np.ndarray:
+        """|dp/dsigma| [m] along the grid."""
+        return np.linalg.norm(self.dposition, axis=1)
+
+    @property
+    def rotation_rate(self) -> np.ndarray:
+        """|dtheta/dsigma| [rad] along the grid."""
+        return np.linalg.norm(self.eta, axis=1)
+
+
+def _pose(value, name: str):
+    if value is None:
+        return None, None
+    try:
+        p, q = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a pair (position (3,), quaternion (4,)) or None, got {value!r}") from None
+    return (None if p is None else check_vector(p, f"{name}.position", 3),
+            None if q is None else check_quaternion(q, f"{name}.quaternion"))
+
+
+class GrindingSkill:
+    """Position, orientation and force primitives on one shared phase, learned from one demonstration."""
+
+    def __init__(self, n_basis: int = 30, **config):
+        self.config = SkillConfig(n_basis=n_basis, **config)
+        gains = self.config.gains
+        self.position = AlDmp(n_basis, gains)
+        self.orientation = GeoDmp(n_basis, gains)
+        self.force = ForceRbf(n_basis)
+        self.samples: LengthSamples | None = None
+        self._default_rollout: SkillRollout | None = None
+
+    @property
+    def fitted(self) -> bool:
+        return self.samples is not None
+
+    def fit(self, demo: Demonstration) -> "GrindingSkill":
+        if not isinstance(demo, Demonstration):
+            raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+        need = max(10, 2 * self.config.n_basis)
+        if len(demo) < need:
+            raise ValueError(f"demo: expected at least {need} samples for n_basis = {self.config.n_basis}, "
+                             f"got {len(demo)}")
+        c = self.config
+        s = resample_by_length(smooth(demo, c.smoothing), c.n_samples, length_scale=c.length_scale)
+        self.position.fit(s.sigma, s.position)
+        self.orientation.fit(s.sigma, s.quaternion)
+        self.force.fit(s.sigma, s.force)
+        self.samples = s
+        self._default_rollout = None
+        return self
+
+    def _require_fit(self):
+        if not self.fitted:
+            raise ValueError("GrindingSkill: expected a fitted skill, got one without fit()")
+
+    def rollout(self, start=None, goal=None) -> SkillRollout:
+        """Integrate the primitives once on the ``sigma`` grid; ``start``/``goal`` = (position, quaternion) pairs."""
+        self._require_fit()
+        (p0, q0), (pg, qg) = _pose(start, "start"), _pose(goal, "goal")
+        default = all(v is None for v in (p0, q0, pg, qg))
+        if default and self._default_rollout is not None:
+            return self._default_rollout
+        sigma = self.samples.sigma
+        c = self.config.converge
+        y, dy, ddy, rp = self.position.rollout(sigma, p0, pg, converge=c)
+        q, eta, deta, rq = self.orientation.rollout(sigma, q0, qg, converge=c)
+        out = SkillRollout(sigma, y, dy, ddy, q, eta, deta, self.force(sigma),
+                           float(np.linalg.norm(rp)), float(np.linalg.norm(rq)))
+        if not all(np.all(np.isfinite(v)) for v in (y, dy, ddy, q, eta, deta)):
+            raise ValueError("start/goal: the primitives diverged for this start and goal (non-finite rollout)")
+        if default:
+            self._default_rollout = out
+        return out
+
+    def phase_times(self, rollout: SkillRollout, feed_rate: float, max_angular_rate: float,
+                    max_acceleration: float) -> np.ndarray:
+        """Times at which an execution at ``feed_rate`` reaches each ``sigma`` of ``rollout``."""
+        return time_parametrize(rollout.sigma, rollout.translation_rate, rollout.rotation_rate, feed_rate,
+                                max_angular_rate, max_acceleration, self.samples.length)
+
+    def demo_phase_times(self) -> np.ndarray:
+        """Times at which the demonstrator reached each ``sigma`` (pauses included, so ``t`` jumps there)."""
+        self._require_fit()
+        return self.samples.t - self.samples.t[0]
+
+    def execute(self, feed_rate: float = 0.02, dt: float = 1e-3, start=None, goal=None, *,
+                max_angular_rate: float = 1.0, max_acceleration: float = 0.1,
+                demo_timing: bool = False) -> Demonstration:
+        """Generate the skill in time, sampled every ``dt`` seconds.
+
+        ``feed_rate`` [m/s] is the tool's speed along the path, capped so that the tool turns at most at
+        ``max_angular_rate`` [rad/s], starting and ending at rest with ``max_acceleration`` [m/s^2].  With
+        ``demo_timing=True`` the phase follows the demonstrator's own timing instead (pauses included).
+        """
+        self._require_fit()
+        if not np.isfinite(dt) or dt <= 0.0:
+            raise ValueError(f"dt: expected a finite step > 0 s, got {dt}")
+        ro = self.rollout(start, goal)
+        if demo_timing:
+            ts = self.demo_phase_times()
+        else:
+            check_rates(feed_rate, max_angular_rate, max_acceleration)
+            ts = self.phase_times(ro, feed_rate, max_angular_rate, max_acceleration)
+        t = np.arange(0.0, ts[-1] + 0.5 * dt, dt)
+        # ts is non-decreasing (flat across a pause); interp needs increasing xp, so nudge ties apart.
+        sig = np.interp(t, ts + 1e-12 * np.arange(len(ts)), ro.sigma)
+        s = ro.sample(sig)
+        return Demonstration(t, s["position"], s["quaternion"], s["force"])
+
+    # -- persistence ---------------------------------------------------------------------------------------
+    def save(self, path) -> None:
+        """Save the fitted skill to an ``.npz`` file (config, primitive weights, resampled demonstration)."""
+        self._require_fit()
+        arrays = {"config": np.array(json.dumps(asdict(self.config)))}
+        for prefix, state in (("position", self.position.state_dict()), ("orientation", self.orientation.state_dict()),
+                              ("force", self.force.state_dict())):
+            arrays.update({f"{prefix}.{k}": np.asarray(v) for k, v in state.items()})
+        s = self.samples
+        for k in ("sigma", "position", "quaternion", "force", "t"):
+            arrays[f"samples.{k}"] = getattr(s, k)
+        arrays["samples.scalars"] = np.array([s.length, s.arc_length, s.geodesic_length, s.length_scale, s.duration])
+        np.savez(path, **arrays)
+
+    @classmethod
+    def load(cls, path) -> "GrindingSkill":
+        try:
+            data = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"path: expected a skill saved by GrindingSkill.save, got {str(path)!r}: {exc}") from None
+        with data:
+            if "config" not in data:
+                raise ValueError(f"path: {str(path)!r} is not a saved GrindingSkill (no 'config')")
+            cfg = json.loads(str(data["config"]))
+            skill = cls(**cfg)
+            part = {p: {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith(p + ".")}
+                    for p in ("position", "orientation", "force", "samples")}
+        gains = skill.config.gains
+        skill.position = AlDmp.from_state(part["position"], gains)
+        skill.orientation = GeoDmp.from_state(part["orientation"], gains)
+        skill.force = ForceRbf.from_state(part["force"])
+        sc = part["samples"]["scalars"]
+        skill.samples = LengthSamples(*(part["samples"][k] for k in ("sigma", "position", "quaternion", "force", "t")),
+                                      length=float(sc[0]), arc_length=float(sc[1]), geodesic_length=float(sc[2]),
+                                      length_scale=float(sc[3]), duration=float(sc[4]))
+        return skill

@@ -1,0 +1,328 @@
+"""The grinding station: iiwa14 + a tool on the flange + a workpiece, in one MultibodyPlant; and TCP inverse kinematics.
+
+Models live in ``models/`` next to the package (``Path(__file__).resolve().parents[1] / "models"``), so the package
+must be used from a source checkout or an editable install (``pip install -e .``); a plain wheel install has no
+models.  Nothing is fetched at run time (no ``package://drake_models``).
+
+Conventions
+-----------
+* Robot base frame = world frame (``iiwa_link_0`` welded at the origin, x forward, z up).
+* Tool weld: every tool model's model frame is welded to the iiwa flange frame ``iiwa_link_ee_kuka``
+  (= ``iiwa_link_7`` shifted 0.045 m along its z axis, same axes; :data:`X_FLANGE_TOOL` is identity).  The tool
+  axis is the flange z axis and each tool has a frame ``tcp`` with z along the tool axis pointing out of the tool
+  (into the work), which is the TCP convention of :class:`geodmp_drake.synthetic.ChamferGeometry`.
+* Tools: ``"pen"`` (``models/grinding_pen.sdf``, TCP 0.130 m from the flange) and ``"disc"``
+  (``models/grinding_disc.sdf``, TCP 0.090 m from the flange), or a path to any SDF/URDF that follows the
+  same two rules.
+* Workpieces: ``"chamfer"`` (``models/chamfer_workpiece.sdf``, model frame = ``ChamferGeometry``'s workpiece
+  frame), ``"none"``, or a path to any SDF/URDF; its model frame is welded to the world at ``workpiece_pose``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.solvers import Solve
+from pydrake.systems.framework import DiagramBuilder
+
+from .synthetic import DEFAULT_CHAMFER_POSE
+
+__all__ = [
+    "MODELS_DIR",
+    "TOOL_MODELS",
+    "WORKPIECE_MODELS",
+    "FLANGE_FRAME",
+    "X_FLANGE_TOOL",
+    "IIWA_EFFORT_LIMITS",
+    "Q_NOMINAL_CHAMFER",
+    "CHAMFER_REACHABLE_POSE",
+    "GrindingStation",
+    "default_plant_config",
+    "add_grinding_station",
+    "make_station_plant",
+    "solve_tcp_ik",
+    "solve_tcp_path_ik",
+    "joint_limit_margins",
+]
+
+MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
+IIWA_MODEL = MODELS_DIR / "iiwa14.urdf"
+TOOL_MODELS = {"pen": MODELS_DIR / "grinding_pen.sdf", "disc": MODELS_DIR / "grinding_disc.sdf"}
+WORKPIECE_MODELS = {"chamfer": MODELS_DIR / "chamfer_workpiece.sdf"}
+FLANGE_FRAME = "iiwa_link_ee_kuka"
+X_FLANGE_TOOL = RigidTransform()
+IIWA_EFFORT_LIMITS = np.array([320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0])
+
+# Nominal posture for chamfer grinding with the pen [rad]: elbow up, the forearm over the workpiece, the flange
+# tilted 45 deg so the pen points down and inwards at the start of the chamfer path (first straight leg).  It is the
+# IK solution of the path start found with a seed near the classic iiwa "ready" pose; every joint sits well inside
+# its limits, and joint 7 is near zero so the 180 deg turn of the tool axis along the half circle has room.
+Q_NOMINAL_CHAMFER = np.array([-0.3157, 0.8218, 0.3093, -1.4386, -1.2838, -1.6142, 0.7089])
+
+# A workpiece position (workpiece axes parallel to the base's) from which the whole chamfer path is reachable with
+# the pen with wide joint margins.  See solve_tcp_path_ik and the tests.
+CHAMFER_REACHABLE_POSE = (0.50, 0.0, 0.20)
+
+
+@dataclass(frozen=True)
+class GrindingStation:
+    """Handles of one station inside a plant.
+
+    Attributes
+    ----------
+    plant : the MultibodyPlant (finalized if ``add_grinding_station(..., finalize=True)``).
+    scene_graph : its SceneGraph, or None when the station was added to a bare plant.
+    iiwa, tool, workpiece : model instances (``workpiece`` is None for ``workpiece="none"``).
+    tcp_frame : the tool's ``tcp`` frame.
+    tool_name : "pen", "disc" or the tool model path.
+    """
+
+    plant: MultibodyPlant
+    scene_graph: object
+    iiwa: object
+    tool: object
+    workpiece: object
+    tcp_frame: object
+    tool_name: str
+
+
+def default_plant_config(time_step: float = 1e-3) -> MultibodyPlantConfig:
+    """Plant config of the grinding simulations: 1 ms, hydroelastic with point-contact fallback, lagged contact."""
+    if not np.isfinite(time_step) or time_step <= 0.0:
+        raise ValueError(f"time_step: expected a discrete step > 0 s, got {time_step}")
+    return MultibodyPlantConfig(time_step=time_step, contact_model="hydroelastic_with_fallback",
+                                discrete_contact_approximation="lagged")
+
+
+def _resolve_model(choice, table: dict, field: str) -> Path:
+    """A model path from a named choice in ``table`` or from a path to an existing .sdf/.urdf file."""
+    if isinstance(choice, str) and choice in table:
+        return table[choice]
+    path = Path(choice) if isinstance(choice, (str, Path)) else None
+    if path is None or path.suffix.lower() not in (".sdf", ".urdf") or not path.is_file():
+        raise ValueError(f"{field}: expected one of {sorted(table)} or a path to an existing .sdf/.urdf file, "
+                         f"got {choice!r}")
+    return path
+
+
+def _as_transform(pose, field: str) -> RigidTransform:
+    """A RigidTransform from a RigidTransform, an (x, y, z) position or (x, y, z, qw, qx, qy, qz)."""
+    if isinstance(pose, RigidTransform):
+        return pose
+    arr = np.asarray(pose, dtype=float).ravel()
+    if arr.shape not in ((3,), (7,)) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{field}: expected a RigidTransform, a finite (x, y, z) or (x, y, z, qw, qx, qy, qz), "
+                         f"got {pose!r}")
+    if arr.shape == (3,):
+        return RigidTransform(arr)
+    return RigidTransform(_rotation_from_wxyz(arr[3:], field), arr[:3])
+
+
+def _rotation_from_wxyz(q, field: str) -> RotationMatrix:
+    """RotationMatrix from a unit quaternion (w, x, y, z); raises ValueError if it is not (close to) unit."""
+    q = np.asarray(q, dtype=float).ravel()
+    norm = np.linalg.norm(q) if q.shape == (4,) else np.nan
+    if not np.isfinite(norm) or abs(norm - 1.0) > 1e-2:
+        raise ValueError(f"{field}: expected a unit quaternion (w, x, y, z), got {q.tolist()}")
+    return RotationMatrix(Quaternion(q / norm))
+
+
+def _add_model(parser: Parser, path: Path, name: str):
+    """Add a single-model file under a fixed model-instance name."""
+    parser.SetAutoRenaming(False)
+    instances = parser.AddModels(str(path))
+    if len(instances) != 1:
+        raise ValueError(f"model file {path}: expected exactly one model, got {len(instances)}")
+    parser.plant().RenameModelInstance(instances[0], name)
+    return instances[0]
+
+
+def add_grinding_station(builder_or_plant, tool: str | Path = "pen", workpiece: str | Path = "chamfer",
+                         workpiece_pose=DEFAULT_CHAMFER_POSE, *, config: MultibodyPlantConfig | None = None,
+                         finalize: bool = True) -> GrindingStation:
+    """Add the iiwa14 (base welded to the world), a tool welded to its flange and a welded workpiece.
+
+    Parameters
+    ----------
+    builder_or_plant : a DiagramBuilder (a plant and SceneGraph are created from ``config``, default
+        :func:`default_plant_config`) or an existing, not yet finalized MultibodyPlant (``config`` must be None).
+    tool : ``"pen"``, ``"disc"`` or a path to a tool model (model frame = flange, frame ``tcp``).
+    workpiece : ``"chamfer"``, ``"none"`` or a path to a workpiece model.
+    workpiece_pose : pose of the workpiece model frame in the world: RigidTransform, (x, y, z) or
+        (x, y, z, qw, qx, qy, qz).  Default :data:`geodmp_drake.synthetic.DEFAULT_CHAMFER_POSE`.
+    finalize : finalize the plant (default); pass False to add more models first.
+    """
+    tool_path = _resolve_model(tool, TOOL_MODELS, "tool")
+    wp_path = None if workpiece == "none" else _resolve_model(workpiece, WORKPIECE_MODELS, "workpiece")
+    X_W_wp = _as_transform(workpiece_pose, "workpiece_pose")
+    plant, scene_graph = _make_plant(builder_or_plant, config)
+    parser = Parser(plant)
+    iiwa = _add_model(parser, IIWA_MODEL, "iiwa")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", iiwa), RigidTransform())
+    tool_instance = _add_model(parser, tool_path, "tool")
+    plant.WeldFrames(plant.GetFrameByName(FLANGE_FRAME, iiwa), plant.GetFrameByName("__model__", tool_instance),
+                     X_FLANGE_TOOL)
+    wp_instance = None
+    if wp_path is not None:
+        wp_instance = _add_model(parser, wp_path, "workpiece")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("__model__", wp_instance), X_W_wp)
+    if not plant.HasFrameNamed("tcp", tool_instance):
+        raise ValueError(f"tool: expected the model {tool_path} to have a frame named 'tcp', it has none")
+    if finalize:
+        plant.Finalize()
+    return GrindingStation(plant, scene_graph, iiwa, tool_instance, wp_instance,
+                           plant.GetFrameByName("tcp", tool_instance), str(tool))
+
+
+def _make_plant(builder_or_plant, config):
+    """(plant, scene_graph) from a DiagramBuilder + config, or (plant, None) from a bare unfinalized plant."""
+    if isinstance(builder_or_plant, DiagramBuilder):
+        return AddMultibodyPlant(config or default_plant_config(), builder_or_plant)
+    if isinstance(builder_or_plant, MultibodyPlant):
+        if config is not None:
+            raise ValueError("config: expected None when a MultibodyPlant is given (it is already configured), "
+                             f"got {config}")
+        if builder_or_plant.is_finalized():
+            raise ValueError("builder_or_plant: expected a MultibodyPlant that is not finalized yet, got a "
+                             "finalized one")
+        return builder_or_plant, None
+    raise ValueError(f"builder_or_plant: expected a DiagramBuilder or a MultibodyPlant, got "
+                     f"{type(builder_or_plant).__name__}")
+
+
+def make_station_plant(tool: str | Path = "pen", workpiece: str | Path = "none", workpiece_pose=DEFAULT_CHAMFER_POSE,
+                       time_step: float = 1e-3) -> GrindingStation:
+    """A finalized stand-alone plant (no SceneGraph, no contact) of the station, for IK and controller models."""
+    return add_grinding_station(MultibodyPlant(time_step), tool, workpiece, workpiece_pose)
+
+
+# ----------------------------------------------------------------------------------------------------------- IK
+
+def _check_plant_for_ik(plant, tcp_frame) -> int:
+    """Validate the plant/frame pair for IK and return the number of positions."""
+    if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
+        raise ValueError(f"plant: expected a finalized MultibodyPlant, got {plant!r}")
+    if tcp_frame is None or not hasattr(tcp_frame, "body"):
+        raise ValueError(f"tcp_frame: expected a Frame of the plant, got {tcp_frame!r}")
+    return plant.num_positions()
+
+
+def _check_vector(value, size: int, field: str) -> np.ndarray:
+    """A finite float vector of the given size, or ValueError."""
+    arr = np.asarray(value, dtype=float).ravel()
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{field}: expected {size} finite numbers, got {value!r}")
+    return arr
+
+
+def solve_tcp_ik(plant: MultibodyPlant, tcp_frame, position, quaternion_wxyz, q_seed, *,
+                 position_tolerance: float = 1e-4, orientation_tolerance: float = 1e-3,
+                 q_nominal=None, nominal_weight: float = 1e-2, joint_margin: float = 0.0) -> np.ndarray:
+    """Joint positions that put ``tcp_frame`` at ``position`` [m] with orientation ``quaternion_wxyz`` (world).
+
+    The position must be met within ``position_tolerance`` [m] (box per axis) and the orientation within
+    ``orientation_tolerance`` [rad]; the joints stay within their limits shrunk by ``joint_margin`` [rad].  The
+    cost pulls towards ``q_seed`` (weight 1) and ``q_nominal`` (weight ``nominal_weight``; default: ``q_seed``), so a
+    warm-started sequence stays on one branch.  Raises ValueError (naming the pose) when no solution is found:
+    a bad solution is never returned.
+    """
+    nq = _check_plant_for_ik(plant, tcp_frame)
+    p = _check_vector(position, 3, "position")
+    R = _rotation_from_wxyz(quaternion_wxyz, "quaternion_wxyz")
+    seed = _check_vector(q_seed, nq, "q_seed")
+    nominal = seed if q_nominal is None else _check_vector(q_nominal, nq, "q_nominal")
+    for name, val in (("position_tolerance", position_tolerance), ("orientation_tolerance", orientation_tolerance)):
+        if not np.isfinite(val) or val <= 0.0:
+            raise ValueError(f"{name}: expected a tolerance > 0, got {val}")
+    lower, upper = _joint_bounds(plant, joint_margin)
+    ik = InverseKinematics(plant, with_joint_limits=False)
+    q = ik.q()
+    prog = ik.get_mutable_prog()
+    prog.AddBoundingBoxConstraint(lower, upper, q)
+    ik.AddPositionConstraint(tcp_frame, np.zeros(3), plant.world_frame(), p - position_tolerance,
+                             p + position_tolerance)
+    ik.AddOrientationConstraint(plant.world_frame(), R, tcp_frame, RotationMatrix(), orientation_tolerance)
+    prog.AddQuadraticErrorCost(np.eye(nq), seed, q)
+    prog.AddQuadraticErrorCost(nominal_weight * np.eye(nq), nominal, q)
+    prog.SetInitialGuess(q, np.clip(seed, lower, upper))
+    result = Solve(prog)
+    q_sol = result.GetSolution(q)
+    _verify_ik(plant, ik.context(), tcp_frame, q_sol, p, R, position_tolerance, orientation_tolerance,
+               lower, upper, result.is_success())
+    return q_sol
+
+
+def _joint_bounds(plant: MultibodyPlant, joint_margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """Position limits shrunk by ``joint_margin``; ValueError if the margin is negative or closes a range."""
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    if not np.isfinite(joint_margin) or joint_margin < 0.0 or np.any(upper - lower <= 2.0 * joint_margin):
+        raise ValueError(f"joint_margin: expected a margin >= 0 smaller than half of every joint range, "
+                         f"got {joint_margin}")
+    return lower + joint_margin, upper - joint_margin
+
+
+def _verify_ik(plant, context, tcp_frame, q, p, R, pos_tol, rot_tol, lower, upper, success) -> None:
+    """Re-check an IK result with forward kinematics; raise ValueError describing the unreachable pose."""
+    plant.SetPositions(context, q)
+    X = tcp_frame.CalcPoseInWorld(context)
+    pos_err = float(np.max(np.abs(X.translation() - p)))
+    rot_err = float(np.abs(R.inverse().multiply(X.rotation()).ToAngleAxis().angle()))
+    in_limits = bool(np.all(q >= lower - 1e-9) and np.all(q <= upper + 1e-9))
+    if success and pos_err <= pos_tol * 1.01 + 1e-9 and rot_err <= rot_tol * 1.01 + 1e-9 and in_limits:
+        return
+    raise ValueError(f"pose: expected a TCP pose reachable within the joint limits, got position {p.tolist()} "
+                     f"(best attempt: position error {pos_err:.3g} m, orientation error {np.degrees(rot_err):.3g} deg, "
+                     f"joints within limits: {in_limits}, solver success: {success})")
+
+
+def solve_tcp_path_ik(plant: MultibodyPlant, tcp_frame, positions, quaternions_wxyz, q_seed, *,
+                      max_joint_step: float = 0.25, **ik_options) -> np.ndarray:
+    """IK of a whole path of TCP poses, warm-started along the path; returns the joint path (K, nq).
+
+    ``positions`` is (K, 3) [m], ``quaternions_wxyz`` (K, 4); ``ik_options`` go to :func:`solve_tcp_ik` (the seed's
+    posture is the nominal for every pose unless ``q_nominal`` is given).  Raises ValueError naming the first pose
+    index that is unreachable, or where consecutive solutions jump by more than ``max_joint_step`` [rad] in some
+    joint (a branch flip; sample the path more finely or choose another seed).
+    """
+    pos = np.asarray(positions, dtype=float)
+    quats = np.asarray(quaternions_wxyz, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 3 or len(pos) == 0:
+        raise ValueError(f"positions: expected shape (K, 3) with K >= 1, got {pos.shape}")
+    if quats.shape != (len(pos), 4):
+        raise ValueError(f"quaternions_wxyz: expected shape ({len(pos)}, 4) to match positions, got {quats.shape}")
+    if not np.isfinite(max_joint_step) or max_joint_step <= 0.0:
+        raise ValueError(f"max_joint_step: expected a step > 0 rad, got {max_joint_step}")
+    ik_options.setdefault("q_nominal", q_seed)
+    q_prev = np.asarray(q_seed, dtype=float)
+    out = np.empty((len(pos), plant.num_positions()))
+    for k in range(len(pos)):
+        try:
+            out[k] = solve_tcp_ik(plant, tcp_frame, pos[k], quats[k], q_prev, **ik_options)
+        except ValueError as err:
+            raise ValueError(f"positions[{k}]: path pose {k} of {len(pos)} is not reachable: {err}") from err
+        step = np.max(np.abs(out[k] - q_prev)) if k else 0.0
+        if step > max_joint_step:
+            raise ValueError(f"positions[{k}]: expected joint steps <= {max_joint_step} rad along the path, got "
+                             f"{step:.3g} rad between poses {k - 1} and {k}")
+        q_prev = out[k]
+    return out
+
+
+def joint_limit_margins(plant: MultibodyPlant, q_path) -> np.ndarray:
+    """Smallest distance [rad] of each joint to its nearer limit over a joint path (K, nq) or posture (nq,)."""
+    q = np.atleast_2d(np.asarray(q_path, dtype=float))
+    if q.shape[1] != plant.num_positions():
+        raise ValueError(f"q_path: expected {plant.num_positions()} columns, got shape {q.shape}")
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    return np.minimum(q - lower, upper - q).min(axis=0)
