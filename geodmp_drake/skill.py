@@ -21,7 +21,7 @@ from . import quaternion as quat
 from .demonstration import Demonstration, LengthSamples, resample_by_length, smooth
 from .primitives import AlDmp, DmpGains, ForceRbf, GeoDmp
 from .primitives.validation import check_quaternion, check_vector
-from .timing import check_rates, time_parametrize
+from .timing import PhaseIntegrator, check_rates, rate_profile, time_parametrize
 
 __all__ = ["GrindingSkill", "SkillRollout", "SkillConfig"]
 
@@ -81,6 +81,25 @@ class SkillRollout:
     residual_position: float
     residual_rotation: float
 
+    def __post_init__(self):
+        # One packed row per grid point for the scalar lookups of the 1 kHz systems (see at()).
+        packed = np.column_stack([self.position, self.dposition, self.ddposition, self.quaternion, self.eta,
+                                  self.deta, self.force])
+        object.__setattr__(self, "_packed", packed)
+        object.__setattr__(self, "_step", float(self.sigma[1] - self.sigma[0]))
+
+    def at(self, sigma: float) -> dict:
+        """The rollout at one ``sigma`` (clipped to [0, 1]), fast: linear interpolation on the uniform grid and a
+        normalized lerp of the quaternion (on one grid step of ~1e-3 rad it differs from slerp by < 1e-9 rad)."""
+        u = min(max(float(sigma), 0.0), 1.0) / self._step
+        k = min(int(u), len(self.sigma) - 2)
+        a = u - k
+        row = self._packed[k] + a * (self._packed[k + 1] - self._packed[k])
+        q = row[9:13]
+        q = q / np.sqrt(q @ q)
+        return {"position": row[0:3], "dposition": row[3:6], "ddposition": row[6:9], "quaternion": q,
+                "eta": row[13:16], "deta": row[16:19], "force": row[19]}
+
     def sample(self, sigma) -> dict:
         """Interpolate the rollout at ``sigma`` (clipped to [0, 1]); quaternions by slerp."""
         s = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, 1.0)
@@ -97,6 +116,18 @@ class SkillRollout:
             "eta": lerp(self.eta), "deta": lerp(self.deta), "force": lerp(self.force),
         }
 
+    def tracking_error(self, sigma: float, position: np.ndarray, quaternion: np.ndarray,
+                       length_scale: float) -> float:
+        """Pose error [m] of a measured tool pose against the rollout at ``sigma``, ignoring the tool-axis
+        component of the position error (that direction is force-controlled): ``sqrt(|e_perp|^2 + (l theta)^2)``."""
+        s = self.at(sigma)
+        qd = s["quaternion"]
+        axis = _tool_axis(qd)
+        e = np.asarray(position, dtype=float) - s["position"]
+        e_perp = e - axis * float(e @ axis)
+        theta = float(quat.distance(np.asarray(quaternion, dtype=float), qd))
+        return float(np.sqrt(e_perp @ e_perp + (length_scale * theta) ** 2))
+
     @property
     def translation_rate(self) -> np.ndarray:
         """|dp/dsigma| [m] along the grid."""
@@ -106,6 +137,12 @@ class SkillRollout:
     def rotation_rate(self) -> np.ndarray:
         """|dtheta/dsigma| [rad] along the grid."""
         return np.linalg.norm(self.eta, axis=1)
+
+
+def _tool_axis(q: np.ndarray) -> np.ndarray:
+    """The TCP z axis (tool axis, into the work) in the world frame for the orientation ``q`` (w, x, y, z)."""
+    w, x, y, z = q
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
 
 
 def _pose(value, name: str):
@@ -179,6 +216,13 @@ class GrindingSkill:
         """Times at which an execution at ``feed_rate`` reaches each ``sigma`` of ``rollout``."""
         return time_parametrize(rollout.sigma, rollout.translation_rate, rollout.rotation_rate, feed_rate,
                                 max_angular_rate, max_acceleration, self.samples.length)
+
+    def phase_integrator(self, rollout: SkillRollout, feed_rate: float, max_angular_rate: float,
+                         max_acceleration: float, stop_distance: float) -> PhaseIntegrator:
+        """The online phase for ``rollout`` (see :class:`~geodmp_drake.timing.PhaseIntegrator`)."""
+        profile = rate_profile(rollout.sigma, rollout.translation_rate, rollout.rotation_rate, feed_rate,
+                               max_angular_rate, max_acceleration, self.samples.length, start_at_rest=False)
+        return PhaseIntegrator(rollout.sigma, profile, max_acceleration / self.samples.length, stop_distance)
 
     def demo_phase_times(self) -> np.ndarray:
         """Times at which the demonstrator reached each ``sigma`` (pauses included, so ``t`` jumps there)."""

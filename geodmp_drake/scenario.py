@@ -1,0 +1,167 @@
+"""The schema of a grinding scenario YAML, loaded with Drake's ``yaml_load_typed``.
+
+(No ``from __future__ import annotations`` here: Drake's loader reads the field types at run time.)
+
+Every field is documented here; a file only lists what it changes from these defaults.  A misspelled key or a
+value of the wrong type is refused by Drake's YAML loader, and :func:`load_scenario` adds the file name.
+
+Example (``diagrams/chamfer.yaml``)::
+
+    demonstration: synthetic_chamfer
+    feed_rate: 0.02
+    plant_config: {time_step: 0.001, contact_model: hydroelastic_with_fallback,
+                   discrete_contact_approximation: lagged}
+"""
+
+import dataclasses as dc
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from .synthetic import DEFAULT_CHAMFER_POSE
+
+__all__ = ["Scenario", "Gains", "Approach", "Push", "Visualization", "load_scenario", "default_plant_config"]
+
+
+def default_plant_config() -> MultibodyPlantConfig:
+    """1 ms discrete plant, hydroelastic contact (point contact only where a geometry has no hydroelastic
+    properties), and the ``lagged`` approximation that keeps a sliding tool in contact (see reference/drake.md)."""
+    return MultibodyPlantConfig(time_step=1e-3, contact_model="hydroelastic_with_fallback",
+                                discrete_contact_approximation="lagged")
+
+
+@dc.dataclass
+class Gains:
+    """Cartesian impedance and force-control gains of the controller.
+
+    translational_stiffness [N/m] and rotational_stiffness [N m/rad] act in the directions the force loop does
+    not own; damping_ratio sets the matching damping with the task-space inertia; force_integral [1/s] is the
+    integral gain on the normal-force error; force_damping [N s/m] damps motion along the tool axis;
+    nullspace_stiffness [N m/rad] / nullspace_damping pull the arm's redundancy to the nominal posture.
+    """
+
+    translational_stiffness: float = 2000.0
+    rotational_stiffness: float = 150.0
+    damping_ratio: float = 1.0
+    force_integral: float = 5.0
+    force_damping: float = 60.0
+    nullspace_stiffness: float = 10.0
+    nullspace_damping: float = 2.0
+
+
+@dc.dataclass
+class Approach:
+    """How the tool gets to the start of the path: it moves to ``offset`` [m] behind the start pose along the tool
+    axis over ``move_time`` [s], closes in over ``close_time`` [s] while the normal force ramps up over
+    ``force_ramp_time`` [s]; then the phase starts."""
+
+    offset: float = 0.01
+    move_time: float = 1.0
+    close_time: float = 0.5
+    force_ramp_time: float = 0.5
+
+
+@dc.dataclass
+class Push:
+    """An external force [N] on the tool (world frame) from ``start`` [s] for ``duration`` [s] (a fault test)."""
+
+    start: float = 0.0
+    duration: float = 0.0
+    force: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dc.dataclass
+class Visualization:
+    """meshcat: open a live viewer; record_html: save ``replay.html`` (self-contained); publish_period [s]."""
+
+    meshcat: bool = False
+    record_html: bool = True
+    publish_period: float = 1.0 / 32.0
+
+
+@dc.dataclass
+class Scenario:
+    """A grinding scenario.
+
+    demonstration : ``synthetic_chamfer`` or the path of a demonstration CSV (relative to the YAML file).
+    demo_rate : sampling rate [Hz] of the synthetic demonstration; demo_seed its noise seed.
+    n_basis : basis functions per primitive.
+    tool : ``pen``, ``disc`` or a model path; workpiece : ``chamfer``, ``none`` or a model path.
+    workpiece_position : workpiece frame origin in the robot base frame [m] (as modelled and demonstrated).
+    workpiece_error : where the real workpiece is relative to the model [m] (e.g. ``[0, 0, -0.005]``: 5 mm lower).
+    feed_rate [m/s], max_angular_rate [rad/s], max_acceleration [m/s^2] : execution of the shared phase.
+    stop_distance [m] : tracking error at which the phase stops (``.inf`` gives a time-driven phase).
+    length_scale [m/rad] : pose-path metric of the shared phase.
+    force_scale : multiplies the learned normal force.
+    settle_time [s] : simulated time after the phase reaches the end; duration [s] : 0 = approach + path + settle.
+    q_nominal : nominal joint posture (7) [rad]; empty = the station's default for the tool.
+    gains, approach, push, visualization : see their classes.
+    plant_config : Drake's MultibodyPlantConfig.
+    """
+
+    demonstration: str = "synthetic_chamfer"
+    demo_rate: float = 100.0
+    demo_seed: int = 0
+    n_basis: int = 30
+    tool: str = "pen"
+    workpiece: str = "chamfer"
+    workpiece_position: list[float] = dc.field(default_factory=lambda: list(DEFAULT_CHAMFER_POSE))
+    workpiece_error: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    feed_rate: float = 0.02
+    max_angular_rate: float = 1.0
+    max_acceleration: float = 0.1
+    stop_distance: float = 0.0004
+    length_scale: float = 0.1
+    force_scale: float = 1.0
+    settle_time: float = 0.5
+    duration: float = 0.0
+    q_nominal: list[float] = dc.field(default_factory=list)
+    gains: Gains = dc.field(default_factory=Gains)
+    approach: Approach = dc.field(default_factory=Approach)
+    push: Push = dc.field(default_factory=Push)
+    visualization: Visualization = dc.field(default_factory=Visualization)
+    plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
+
+    def validate(self) -> "Scenario":
+        """Check the values the YAML loader cannot (ranges, vector sizes); raises ValueError naming the field."""
+        for name in ("feed_rate", "max_angular_rate", "max_acceleration", "length_scale", "demo_rate"):
+            v = getattr(self, name)
+            if not np.isfinite(v) or v <= 0.0:
+                raise ValueError(f"{name}: expected a finite value > 0, got {v}")
+        if not self.stop_distance > 0.0:
+            raise ValueError(f"stop_distance: expected a value > 0 m (.inf for a time-driven phase), got {self.stop_distance}")
+        for name in ("force_scale", "settle_time", "duration"):
+            v = getattr(self, name)
+            if not np.isfinite(v) or v < 0.0:
+                raise ValueError(f"{name}: expected a finite value >= 0, got {v}")
+        for name in ("workpiece_position", "workpiece_error"):
+            v = getattr(self, name)
+            if len(v) != 3 or not np.all(np.isfinite(v)):
+                raise ValueError(f"{name}: expected 3 finite numbers [m], got {v}")
+        if self.q_nominal and len(self.q_nominal) != 7:
+            raise ValueError(f"q_nominal: expected 7 joint angles [rad] or an empty list, got {self.q_nominal}")
+        if len(self.push.force) != 3:
+            raise ValueError(f"push.force: expected 3 numbers [N], got {self.push.force}")
+        if self.n_basis < 2:
+            raise ValueError(f"n_basis: expected an integer >= 2, got {self.n_basis}")
+        return self
+
+
+def load_scenario(path) -> Scenario:
+    """Load and validate a scenario YAML; errors name the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"scenario: expected an existing YAML file, got {str(path)!r}")
+    try:
+        scenario = yaml_load_typed(schema=Scenario, filename=str(path), defaults=Scenario())
+    except Exception as exc:  # Drake raises RuntimeError with a clear message; add the file name
+        raise ValueError(f"{path}: {exc}") from None
+    try:
+        scenario.validate()
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    if scenario.demonstration != "synthetic_chamfer" and not Path(scenario.demonstration).is_absolute():
+        scenario.demonstration = str((path.parent / scenario.demonstration).resolve())
+    return scenario
