@@ -96,7 +96,7 @@ def main(argv=None) -> int:
             from .report import simulate_scenario_file  # Drake is imported only here
 
             simulate_scenario_file(args.scenario, args.out, meshcat=args.meshcat)
-    except ValueError as exc:
+    except (ValueError, OSError) as exc:  # OSError: an output path that cannot be written
         print(f"geodmp-drake {args.command}: error: {exc}", file=sys.stderr)
         return 2
     return 0

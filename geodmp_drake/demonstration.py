@@ -151,8 +151,10 @@ def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
 
     Position and force are filtered componentwise; the sign-continuous quaternion is filtered componentwise and
     renormalized (for the small spread within one kernel this equals the intrinsic mean to well below 0.01 deg).
-    Non-uniform sampling is first interpolated to the median step.  Ends are padded by repeating the end samples,
-    so a motion that starts and ends at rest keeps its end points.  ``time_constant = 0`` returns the input.
+    Non-uniform sampling is first interpolated to the median step.  Ends are padded by mirroring the samples next
+    to them, so a motion that starts and ends at rest keeps its end points, averaged over the kernel like every
+    other sample (repeating the end sample instead would keep half of that one sample's noise in the start and
+    goal of everything learned from it).  ``time_constant = 0`` returns the input.
     """
     if not np.isfinite(time_constant) or time_constant < 0.0:
         raise ValueError(f"time_constant: expected a finite value >= 0 s, got {time_constant}")
@@ -170,10 +172,27 @@ def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
         q = quat.normalize(np.column_stack([np.interp(tt, t, demo.quaternion[:, i]) for i in range(4)]))
         f = np.interp(tt, t, demo.force)
     width = time_constant / dt
-    p = gaussian_filter1d(p, width, axis=0, mode="nearest")
-    q = quat.normalize(gaussian_filter1d(q, width, axis=0, mode="nearest"))
-    f = gaussian_filter1d(f, width, mode="nearest")
+    p = gaussian_filter1d(p, width, axis=0, mode="reflect")
+    q = quat.normalize(gaussian_filter1d(q, width, axis=0, mode="reflect"))
+    f = gaussian_filter1d(f, width, mode="reflect")
     return Demonstration(tt, p, q, f)
+
+
+def _smooth_keep_ends(x: np.ndarray, width: float) -> np.ndarray:
+    """Gaussian filter along axis 0 that keeps the end values and linear trends at the ends.
+
+    The ends are padded by point reflection (``2 x_0 - x_k``), so a ramp, which is what any coordinate looks like
+    near the ends when sampled in path length, is not pulled inwards (edge padding would shift the end points
+    by about 0.4 x width x step).
+    """
+    n = len(x)
+    pad = min(int(4.0 * width + 0.5) + 1, n - 1)
+    if pad < 1:
+        return x
+    head = 2.0 * x[:1] - x[pad:0:-1]
+    tail = 2.0 * x[-1:] - x[-2:-pad - 2:-1]
+    xp = np.concatenate([head, x, tail], axis=0)
+    return gaussian_filter1d(xp, width, axis=0, mode="nearest")[pad:pad + n]
 
 
 @dataclass(frozen=True)
@@ -232,25 +251,29 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     moving = speed > 1e-12 * scale
     threshold = pause_fraction * float(np.median(speed[moving])) if moving.any() else 0.0
     step_keep = speed > threshold
+    # Both end samples are kept, so a motion that slows to rest still ends at its last pose (and time); the
+    # length is that of the kept polyline, so dropped slow steps are bridged by their chord, not lost.
     keep = np.concatenate([[True], step_keep])
-    s = np.concatenate([[0.0], np.cumsum(np.where(step_keep, ds, 0.0))])[keep]
+    keep[-1] = True
     p, q, f, t = p[keep], q[keep], f[keep], t[keep]
+    s = pose_path_length(p, q, length_scale)
     if s[-1] <= 0.0:
         raise ValueError(f"position/quaternion: expected a path that moves, got no moving samples")
     sigma_k = s / s[-1]
     sigma = np.linspace(0.0, 1.0, n_samples)
     idx = np.clip(np.searchsorted(sigma_k, sigma, side="right") - 1, 0, len(sigma_k) - 2)
-    frac = (sigma - sigma_k[idx]) / np.maximum(sigma_k[idx + 1] - sigma_k[idx], 1e-300)
-    frac = np.clip(frac, 0.0, 1.0)
+    span = sigma_k[idx + 1] - sigma_k[idx]
+    # A zero-length interval (the end sample after an exact rest) resolves to its later sample: time runs on.
+    frac = np.clip(np.where(span > 0.0, (sigma - sigma_k[idx]) / np.where(span > 0.0, span, 1.0), 1.0), 0.0, 1.0)
     pos = p[idx] + frac[:, None] * (p[idx + 1] - p[idx])
     qs = quat.slerp(q[idx], q[idx + 1], frac)
     fs = f[idx] + frac * (f[idx + 1] - f[idx])
     ts = t[idx] + frac * (t[idx + 1] - t[idx])
     # Light smoothing in length removes the kinks of piecewise-linear interpolation (width ~ one input step).
     width = max(1.0, 0.5 * n_samples / len(sigma_k))
-    pos = gaussian_filter1d(pos, width, axis=0, mode="nearest")
-    qs = quat.normalize(gaussian_filter1d(quat.make_continuous(qs), width, axis=0, mode="nearest"))
-    fs = gaussian_filter1d(fs, width, mode="nearest")
+    pos = _smooth_keep_ends(pos, width)
+    qs = quat.normalize(_smooth_keep_ends(quat.make_continuous(qs), width))
+    fs = _smooth_keep_ends(fs, width)
     arc = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
     geo = float(quat.distance(q[1:], q[:-1]).sum())
     return LengthSamples(sigma=sigma, position=pos, quaternion=qs, force=fs, t=ts, length=float(s[-1]),

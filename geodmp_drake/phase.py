@@ -24,6 +24,16 @@ DEFAULT_ALPHA_X = float(np.log(100.0))
 
 def pose_path_length(position: np.ndarray, quaternion: np.ndarray, length_scale: float) -> np.ndarray:
     """Cumulative pose-path length ``s_k`` (K,) [m] of samples ``position (K,3)``, ``quaternion (K,4)``."""
+    position = np.asarray(position, dtype=float)
+    if position.ndim != 2 or position.shape[1] != 3 or not np.all(np.isfinite(position)):
+        raise ValueError(f"position: expected finite values of shape (K, 3), got shape {position.shape}"
+                         + ("" if np.all(np.isfinite(position)) else " with non-finite values"))
+    quaternion = np.asarray(quaternion, dtype=float)
+    if quaternion.shape != (len(position), 4) or not np.all(np.isfinite(quaternion)):
+        raise ValueError(f"quaternion: expected finite values of shape ({len(position)}, 4), got shape "
+                         f"{quaternion.shape}" + ("" if np.all(np.isfinite(quaternion)) else " with non-finite values"))
+    if not np.isfinite(length_scale) or length_scale <= 0.0:
+        raise ValueError(f"length_scale: expected a finite value > 0 m/rad, got {length_scale}")
     dp = np.linalg.norm(np.diff(position, axis=0), axis=1)
     dth = quat.distance(quaternion[1:], quaternion[:-1])
     return np.concatenate([[0.0], np.cumsum(np.hypot(dp, length_scale * dth))])

@@ -33,6 +33,18 @@ NORM_TOLERANCE = 1e-2
 _SMALL = 1e-12
 
 
+def _checked(value, name: str, size: int) -> np.ndarray:
+    """``value`` as a float array of shape ``(..., size)`` with finite entries, else ValueError naming ``name``."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0 or arr.shape[-1] != size:
+        raise ValueError(f"{name}: expected shape ({size},) or (K, {size}), got shape {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{name}: expected finite values, got {arr[idx]} at index {idx}")
+    return arr
+
+
 def as_quaternions(q, name: str = "quaternion", *, tolerance: float = NORM_TOLERANCE) -> np.ndarray:
     """Validate and normalize quaternions given as ``(4,)`` or ``(K, 4)``.
 
@@ -66,8 +78,8 @@ def normalize(q: np.ndarray) -> np.ndarray:
 
 def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Hamilton product ``q1 * q2`` (eq. 5); broadcasts over leading dimensions."""
-    q1 = np.asarray(q1, dtype=float)
-    q2 = np.asarray(q2, dtype=float)
+    q1 = _checked(q1, "q1", 4)
+    q2 = _checked(q2, "q2", 4)
     w1, x1, y1, z1 = np.moveaxis(q1, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(q2, -1, 0)
     return np.stack(
@@ -83,7 +95,7 @@ def multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
 
 def conjugate(q: np.ndarray) -> np.ndarray:
     """Conjugate (the inverse of a unit quaternion)."""
-    q = np.asarray(q, dtype=float)
+    q = _checked(q, "q", 4)
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
@@ -94,22 +106,31 @@ def log(q: np.ndarray, shortest: bool = True) -> np.ndarray:
     ``pi/2`` and ``log(q) == log(-q)``.  Computed with ``arctan2(|u|, w)``, which stays accurate near the
     identity and near a half turn where ``arccos`` loses digits.
     """
-    q = np.asarray(q, dtype=float)
+    q = _checked(q, "q", 4)
     if shortest:
         q = np.where(q[..., :1] < 0.0, -q, q)
     w = q[..., 0]
     u = q[..., 1:]
     nu = np.linalg.norm(u, axis=-1)
     angle = np.arctan2(nu, w)
-    # angle/|u| -> 1/w as |u| -> 0 (first-order Taylor), avoids 0/0.
-    scale = np.where(nu > _SMALL, angle / np.maximum(nu, _SMALL), 1.0 / np.where(np.abs(w) > _SMALL, w, 1.0))
-    return u * scale[..., None]
+    # angle/|u| -> 1/w as |u| -> 0 (first-order Taylor, w > 0), avoids 0/0.  Near -1 (only with shortest=False)
+    # the angle tends to pi, not 0: keep angle/|u|, and give exactly -1 the 2 pi turn about x.
+    near = np.where(w > 0.0, 1.0 / np.where(np.abs(w) > _SMALL, w, 1.0), angle / np.maximum(nu, 1e-300))
+    scale = np.where(nu > _SMALL, angle / np.maximum(nu, _SMALL), near)
+    out = u * scale[..., None]
+    if not shortest:
+        minus_one = (nu == 0.0) & (w < 0.0)
+        if np.any(minus_one):
+            out = np.where(minus_one[..., None], np.array([np.pi, 0.0, 0.0]), out)
+    return out
 
 
 def exp(v: np.ndarray) -> np.ndarray:
     """Exponential of rotation vectors (eq. 20): ``cos|v| + sin|v| v/|v|``, shape ``(..., 4)``."""
-    v = np.asarray(v, dtype=float)
+    v = _checked(v, "v", 3)
     n = np.linalg.norm(v, axis=-1)
+    if not np.all(np.isfinite(n)):
+        raise ValueError(f"v: expected rotation vectors of finite norm, got norm {np.max(n)}")
     # sin(n)/n with its Taylor series near zero.
     sinc = np.where(n > 1e-8, np.sin(n) / np.maximum(n, 1e-300), 1.0 - n * n / 6.0)
     return np.concatenate([np.cos(n)[..., None], v * sinc[..., None]], axis=-1)
@@ -117,7 +138,7 @@ def exp(v: np.ndarray) -> np.ndarray:
 
 def distance(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Rotation angle between orientations, ``2 |log(q1 * conj(q2))|`` (eq. 21) on the shortest path, in ``[0, pi]``."""
-    d = multiply(q1, conjugate(q2))
+    d = multiply(_checked(q1, "q1", 4), conjugate(_checked(q2, "q2", 4)))
     w = np.abs(d[..., 0])
     return 2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), w)
 
@@ -127,7 +148,7 @@ def make_continuous(q: np.ndarray) -> np.ndarray:
 
     The first row keeps its sign.  Returns a new ``(K, 4)`` array.
     """
-    q = np.array(q, dtype=float, copy=True)
+    q = np.array(_checked(q, "q", 4), dtype=float, copy=True)
     if q.ndim != 2 or len(q) < 2:
         return q
     dots = np.einsum("ij,ij->i", q[1:], q[:-1])
@@ -138,9 +159,11 @@ def make_continuous(q: np.ndarray) -> np.ndarray:
 
 def slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Spherical linear interpolation ``q0 -> q1`` at fractions ``s`` (broadcast), along the shortest arc."""
-    q0 = np.asarray(q0, dtype=float)
-    q1 = np.asarray(q1, dtype=float)
+    q0 = _checked(q0, "q0", 4)
+    q1 = _checked(q1, "q1", 4)
     s = np.asarray(s, dtype=float)
+    if not np.all(np.isfinite(s)):
+        raise ValueError(f"s: expected finite fractions, got {s[~np.isfinite(s)][0] if s.ndim else s}")
     dot = np.sum(q0 * q1, axis=-1)
     q1 = np.where(dot[..., None] < 0.0, -q1, q1)
     rel = multiply(conjugate(q0), q1)
@@ -183,9 +206,9 @@ def weighted_mean(q: np.ndarray, weights: np.ndarray | None = None, *, tol: floa
 
 def from_rotation_vector(r: np.ndarray) -> np.ndarray:
     """Quaternion of the rotation vector ``r`` (axis * angle)."""
-    return exp(0.5 * np.asarray(r, dtype=float))
+    return exp(0.5 * _checked(r, "r", 3))
 
 
 def to_rotation_vector(q: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle, angle in [0, pi]) of the quaternion ``q``."""
-    return 2.0 * log(q)
+    return 2.0 * log(_checked(q, "q", 4))

@@ -55,6 +55,10 @@ class SkillConfig:
                              f"function), got {self.n_samples}")
         if not 0.0 <= self.converge < 1.0:
             raise ValueError(f"converge: expected a fraction in [0, 1), got {self.converge}")
+        if not np.isfinite(self.length_scale) or self.length_scale <= 0.0:
+            raise ValueError(f"length_scale: expected a finite value > 0 m/rad, got {self.length_scale}")
+        if not np.isfinite(self.smoothing) or self.smoothing < 0.0:
+            raise ValueError(f"smoothing: expected a finite time constant >= 0 s, got {self.smoothing}")
 
     @property
     def gains(self) -> DmpGains:
@@ -130,13 +134,38 @@ class SkillRollout:
 
     @property
     def translation_rate(self) -> np.ndarray:
-        """|dp/dsigma| [m] along the grid."""
-        return np.linalg.norm(self.dposition, axis=1)
+        """|dp/dsigma| [m] along the grid, at least the chord rate of either adjacent grid step.
+
+        The tool moves along the chords (the rollout is read by linear interpolation), and the integrator's
+        ``dp/dsigma`` at a node can be a few per cent below its chords, so a phase rate that bounds the speed at
+        the nodes alone would overshoot the feed rate between them.
+        """
+        return _with_chords(np.linalg.norm(self.dposition, axis=1),
+                            np.linalg.norm(np.diff(self.position, axis=0), axis=1) / np.diff(self.sigma))
 
     @property
     def rotation_rate(self) -> np.ndarray:
-        """|dtheta/dsigma| [rad] along the grid."""
-        return np.linalg.norm(self.eta, axis=1)
+        """|dtheta/dsigma| [rad] along the grid, at least the chord rate of either adjacent step (see above)."""
+        return _with_chords(np.linalg.norm(self.eta, axis=1),
+                            quat.distance(self.quaternion[1:], self.quaternion[:-1]) / np.diff(self.sigma))
+
+
+def _with_chords(node: np.ndarray, chord: np.ndarray) -> np.ndarray:
+    out = node.copy()
+    out[:-1] = np.maximum(out[:-1], chord)
+    out[1:] = np.maximum(out[1:], chord)
+    return out
+
+
+def _phase_at(t: np.ndarray, ts: np.ndarray, sigma: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """``sigma(t)`` for a phase that reaches ``sigma[k]`` at ``ts[k]`` with rate ``rate[k]``, accelerating uniformly
+    within each step (how :func:`~geodmp_drake.timing.time_parametrize` integrates it), so the phase rate is
+    continuous in time and starts and ends at rest instead of jumping to the first step's mean rate."""
+    k = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2)
+    span = ts[k + 1] - ts[k]
+    tau = np.clip(t - ts[k], 0.0, span)
+    acc = (rate[k + 1] - rate[k]) / span
+    return np.clip(sigma[k] + rate[k] * tau + 0.5 * acc * tau * tau, sigma[k], sigma[k + 1])
 
 
 def _tool_axis(q: np.ndarray) -> np.ndarray:
@@ -247,9 +276,15 @@ class GrindingSkill:
         else:
             check_rates(feed_rate, max_angular_rate, max_acceleration)
             ts = self.phase_times(ro, feed_rate, max_angular_rate, max_acceleration)
-        t = np.arange(0.0, ts[-1] + 0.5 * dt, dt)
-        # ts is non-decreasing (flat across a pause); interp needs increasing xp, so nudge ties apart.
-        sig = np.interp(t, ts + 1e-12 * np.arange(len(ts)), ro.sigma)
+        # Enough steps to reach ts[-1] (the goal), at least two samples even for a motion shorter than dt.
+        t = np.arange(max(int(np.ceil(ts[-1] / dt - 1e-9)) + 1, 2)) * dt
+        if demo_timing:
+            # ts is non-decreasing (flat across a pause); interp needs increasing xp, so nudge ties apart.
+            sig = np.interp(t, ts + 1e-12 * np.arange(len(ts)), ro.sigma)
+        else:
+            rate = rate_profile(ro.sigma, ro.translation_rate, ro.rotation_rate, feed_rate, max_angular_rate,
+                                max_acceleration, self.samples.length)
+            sig = _phase_at(t, ts, ro.sigma, rate)
         s = ro.sample(sig)
         return Demonstration(t, s["position"], s["quaternion"], s["force"])
 
@@ -273,19 +308,27 @@ class GrindingSkill:
             data = np.load(path, allow_pickle=False)
         except (OSError, ValueError) as exc:
             raise ValueError(f"path: expected a skill saved by GrindingSkill.save, got {str(path)!r}: {exc}") from None
+        if not hasattr(data, "files"):  # a plain .npy array, not an .npz archive
+            raise ValueError(f"path: {str(path)!r} is not a saved GrindingSkill (not an .npz archive)")
         with data:
             if "config" not in data:
                 raise ValueError(f"path: {str(path)!r} is not a saved GrindingSkill (no 'config')")
-            cfg = json.loads(str(data["config"]))
-            skill = cls(**cfg)
-            part = {p: {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith(p + ".")}
-                    for p in ("position", "orientation", "force", "samples")}
-        gains = skill.config.gains
-        skill.position = AlDmp.from_state(part["position"], gains)
-        skill.orientation = GeoDmp.from_state(part["orientation"], gains)
-        skill.force = ForceRbf.from_state(part["force"])
-        sc = part["samples"]["scalars"]
-        skill.samples = LengthSamples(*(part["samples"][k] for k in ("sigma", "position", "quaternion", "force", "t")),
-                                      length=float(sc[0]), arc_length=float(sc[1]), geodesic_length=float(sc[2]),
-                                      length_scale=float(sc[3]), duration=float(sc[4]))
+            try:
+                cfg = json.loads(str(data["config"]))
+                skill = cls(**cfg)
+                part = {p: {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith(p + ".")}
+                        for p in ("position", "orientation", "force", "samples")}
+                gains = skill.config.gains
+                skill.position = AlDmp.from_state(part["position"], gains)
+                skill.orientation = GeoDmp.from_state(part["orientation"], gains)
+                skill.force = ForceRbf.from_state(part["force"])
+                sc = part["samples"]["scalars"]
+                skill.samples = LengthSamples(
+                    *(part["samples"][k] for k in ("sigma", "position", "quaternion", "force", "t")),
+                    length=float(sc[0]), arc_length=float(sc[1]), geodesic_length=float(sc[2]),
+                    length_scale=float(sc[3]), duration=float(sc[4]))
+            except (KeyError, TypeError, ValueError, IndexError) as exc:
+                # a truncated file, a foreign config or a corrupted field: say which file, not a bare KeyError
+                raise ValueError(f"path: {str(path)!r} is not a complete GrindingSkill: "
+                                 f"{type(exc).__name__}: {exc}") from None
         return skill

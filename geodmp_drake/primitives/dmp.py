@@ -54,9 +54,12 @@ class DmpGains:
 class AxisScaling:
     """The paper's ``diag(g - y0)`` forcing-term scaling (eq. 11, 32), guarded against zero components.
 
-    An axis whose demonstrated start-goal offset is below ``threshold`` x (the path's extent along that axis, or
-    the largest extent when that is zero) is *not* scaled (factor 1): dividing by a near-zero offset would amplify
-    noise without bound, and a closed path (start = goal) has no offset at all.  Scaled axes multiply the learned
+    An axis whose demonstrated start-goal offset is below ``threshold`` x (the path's extent along that axis, but
+    at least ``threshold`` x the largest extent of any axis) is *not* scaled (factor 1): dividing by a near-zero
+    offset would amplify noise without bound, and a closed path (start = goal) has no offset at all.  The floor
+    matters for an axis along which the demonstration does not move at all: its extent is sensor noise, and so is
+    its offset, which must not count as a motion to scale (a 1 mm higher goal for the planar chamfer would
+    otherwise multiply the z forcing by 40 and swing the tool by 5 mm).  Scaled axes multiply the learned
     forcing term by ``new offset / demonstrated offset`` when the primitive is generalized to a new start/goal.
     """
 
@@ -67,7 +70,7 @@ class AxisScaling:
     def from_demo(cls, offset: np.ndarray, extent: np.ndarray, threshold: float = 0.1) -> "AxisScaling":
         offset = np.asarray(offset, dtype=float)
         extent = np.asarray(extent, dtype=float)
-        ref = np.where(extent > 0.0, extent, max(float(extent.max()), 1e-12))
+        ref = np.maximum(extent, max(threshold * float(extent.max()), 1e-12))
         return cls(offset=offset, scaled=np.abs(offset) >= threshold * ref)
 
     def factors(self, new_offset: np.ndarray) -> np.ndarray:
