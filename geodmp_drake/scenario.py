@@ -21,8 +21,9 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from .synthetic import DEFAULT_CHAMFER_POSE
+from .systems.impedance_controller import ImpedanceGains
 
-__all__ = ["Scenario", "Gains", "Approach", "Push", "Visualization", "load_scenario", "default_plant_config"]
+__all__ = ["Scenario", "ImpedanceGains", "Approach", "Push", "Visualization", "load_scenario", "default_plant_config"]
 
 
 def default_plant_config() -> MultibodyPlantConfig:
@@ -33,34 +34,17 @@ def default_plant_config() -> MultibodyPlantConfig:
 
 
 @dc.dataclass
-class Gains:
-    """Cartesian impedance and force-control gains of the controller.
-
-    translational_stiffness [N/m] and rotational_stiffness [N m/rad] act in the directions the force loop does
-    not own; damping_ratio sets the matching damping with the task-space inertia; force_integral [1/s] is the
-    integral gain on the normal-force error; force_damping [N s/m] damps motion along the tool axis;
-    nullspace_stiffness [N m/rad] / nullspace_damping pull the arm's redundancy to the nominal posture.
-    """
-
-    translational_stiffness: float = 2000.0
-    rotational_stiffness: float = 150.0
-    damping_ratio: float = 1.0
-    force_integral: float = 5.0
-    force_damping: float = 60.0
-    nullspace_stiffness: float = 10.0
-    nullspace_damping: float = 2.0
-
-
-@dc.dataclass
 class Approach:
-    """How the tool gets to the start of the path: it moves to ``offset`` [m] behind the start pose along the tool
-    axis over ``move_time`` [s], closes in over ``close_time`` [s] while the normal force ramps up over
+    """How the tool gets to the start of the path (see ``ApproachSupervisor``): it holds ``offset`` [m] behind the
+    start pose along the tool axis for ``hold_time`` [s] (the simulation starts there), closes in over
+    ``close_time`` [s] to ``preload_depth`` [m] into the surface, the normal force ramps up over
     ``force_ramp_time`` [s]; then the phase starts."""
 
     offset: float = 0.01
-    move_time: float = 1.0
-    close_time: float = 0.5
+    hold_time: float = 0.2
+    close_time: float = 1.0
     force_ramp_time: float = 0.5
+    preload_depth: float = 3e-4
 
 
 @dc.dataclass
@@ -96,8 +80,10 @@ class Scenario:
     length_scale [m/rad] : pose-path metric of the shared phase.
     force_scale : multiplies the learned normal force.
     settle_time [s] : simulated time after the phase reaches the end; duration [s] : 0 = approach + path + settle.
+    control_period [s] : period of the impedance controller (the phase and the primitives run at the plant step,
+        1 kHz; the paper ran its impedance controller at 125 Hz and its DMPs at 1 kHz).
     q_nominal : nominal joint posture (7) [rad]; empty = the station's default for the tool.
-    gains, approach, push, visualization : see their classes.
+    gains : the controller's ImpedanceGains; approach, push, visualization : see their classes.
     plant_config : Drake's MultibodyPlantConfig.
     """
 
@@ -116,9 +102,10 @@ class Scenario:
     length_scale: float = 0.1
     force_scale: float = 1.0
     settle_time: float = 0.5
+    control_period: float = 0.004
     duration: float = 0.0
     q_nominal: list[float] = dc.field(default_factory=list)
-    gains: Gains = dc.field(default_factory=Gains)
+    gains: ImpedanceGains = dc.field(default_factory=ImpedanceGains)
     approach: Approach = dc.field(default_factory=Approach)
     push: Push = dc.field(default_factory=Push)
     visualization: Visualization = dc.field(default_factory=Visualization)
@@ -132,6 +119,11 @@ class Scenario:
                 raise ValueError(f"{name}: expected a finite value > 0, got {v}")
         if not self.stop_distance > 0.0:
             raise ValueError(f"stop_distance: expected a value > 0 m (.inf for a time-driven phase), got {self.stop_distance}")
+        dt = self.plant_config.time_step
+        ratio = self.control_period / dt if dt > 0 else np.nan
+        if not np.isfinite(ratio) or ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"control_period: expected a whole multiple of plant_config.time_step = {dt} s, "
+                             f"got {self.control_period}")
         for name in ("force_scale", "settle_time", "duration"):
             v = getattr(self, name)
             if not np.isfinite(v) or v < 0.0:
@@ -144,6 +136,7 @@ class Scenario:
             raise ValueError(f"q_nominal: expected 7 joint angles [rad] or an empty list, got {self.q_nominal}")
         if len(self.push.force) != 3:
             raise ValueError(f"push.force: expected 3 numbers [N], got {self.push.force}")
+        dc.replace(self.gains)  # re-runs ImpedanceGains' own checks on the loaded values
         if self.n_basis < 2:
             raise ValueError(f"n_basis: expected an integer >= 2, got {self.n_basis}")
         return self

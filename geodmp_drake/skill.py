@@ -13,6 +13,7 @@ diagram, only maps time to ``sigma`` (:mod:`geodmp_drake.timing`) and reads the 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -122,15 +123,18 @@ class SkillRollout:
 
     def tracking_error(self, sigma: float, position: np.ndarray, quaternion: np.ndarray,
                        length_scale: float) -> float:
-        """Pose error [m] of a measured tool pose against the rollout at ``sigma``, ignoring the tool-axis
-        component of the position error (that direction is force-controlled): ``sqrt(|e_perp|^2 + (l theta)^2)``."""
+        """How far a measured tool pose lags or leads the rollout at ``sigma`` along the path [m]:
+        ``sqrt(e_t^2 + (l theta)^2)`` with ``e_t`` the position error along the path tangent and ``theta`` the
+        orientation error.  Sideways and tool-axis errors are the controller's business (a tilted tool pressing
+        on a bevel sits a little sideways of the mid-line); they do not desynchronize the primitives."""
         s = self.at(sigma)
-        qd = s["quaternion"]
-        axis = _tool_axis(qd)
+        tangent = s["dposition"]
+        n = float(np.sqrt(tangent @ tangent))
         e = np.asarray(position, dtype=float) - s["position"]
-        e_perp = e - axis * float(e @ axis)
-        theta = float(quat.distance(np.asarray(quaternion, dtype=float), qd))
-        return float(np.sqrt(e_perp @ e_perp + (length_scale * theta) ** 2))
+        e_t = float(e @ tangent) / n if n > 1e-9 else 0.0
+        d = min(abs(float(np.dot(quaternion, s["quaternion"]))), 1.0)  # |cos(theta / 2)| of unit quaternions
+        theta = 2.0 * math.acos(d)
+        return float(np.sqrt(e_t * e_t + (length_scale * theta) ** 2))
 
     @property
     def translation_rate(self) -> np.ndarray:
@@ -166,12 +170,6 @@ def _phase_at(t: np.ndarray, ts: np.ndarray, sigma: np.ndarray, rate: np.ndarray
     tau = np.clip(t - ts[k], 0.0, span)
     acc = (rate[k + 1] - rate[k]) / span
     return np.clip(sigma[k] + rate[k] * tau + 0.5 * acc * tau * tau, sigma[k], sigma[k + 1])
-
-
-def _tool_axis(q: np.ndarray) -> np.ndarray:
-    """The TCP z axis (tool axis, into the work) in the world frame for the orientation ``q`` (w, x, y, z)."""
-    w, x, y, z = q
-    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
 
 
 def _pose(value, name: str):

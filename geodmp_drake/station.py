@@ -21,18 +21,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.common.eigen_geometry import Quaternion
+from pydrake.geometry import SceneGraph
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import (
-    AddMultibodyPlant,
-    MultibodyPlant,
-    MultibodyPlantConfig,
-)
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.solvers import Solve
 from pydrake.systems.framework import DiagramBuilder
 
@@ -44,7 +41,6 @@ __all__ = [
     "WORKPIECE_MODELS",
     "FLANGE_FRAME",
     "X_FLANGE_TOOL",
-    "IIWA_EFFORT_LIMITS",
     "Q_NOMINAL_CHAMFER",
     "CHAMFER_REACHABLE_POSE",
     "GrindingStation",
@@ -62,17 +58,23 @@ TOOL_MODELS = {"pen": MODELS_DIR / "grinding_pen.sdf", "disc": MODELS_DIR / "gri
 WORKPIECE_MODELS = {"chamfer": MODELS_DIR / "chamfer_workpiece.sdf"}
 FLANGE_FRAME = "iiwa_link_ee_kuka"
 X_FLANGE_TOOL = RigidTransform()
-IIWA_EFFORT_LIMITS = np.array([320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0])
 
-# Nominal posture for chamfer grinding with the pen [rad]: elbow up, the forearm over the workpiece, the flange
-# tilted 45 deg so the pen points down and inwards at the start of the chamfer path (first straight leg).  It is the
-# IK solution of the path start found with a seed near the classic iiwa "ready" pose; every joint sits well inside
-# its limits, and joint 7 is near zero so the 180 deg turn of the tool axis along the half circle has room.
-Q_NOMINAL_CHAMFER = np.array([-0.3157, 0.8218, 0.3093, -1.4386, -1.2838, -1.6142, 0.7089])
+# Where the chamfer workpiece frame can sit (workpiece axes parallel to the base's) for the whole chamfer path to be
+# reachable with the pen with wide joint margins [m].  The pen points along the bevel normal, 45 deg below horizontal
+# and towards the half-circle centre, so the wrist centre (0.256 m behind the TCP along the tool axis) orbits the
+# workpiece at 0.24 m: at DEFAULT_CHAMFER_POSE = (0.60, 0, 0.20) the wrist would be 0.84 m from the shoulder at the
+# half circle's apex, beyond the arm's 0.82 m, and IK fails there.  With the plate 0.10 m below the robot base
+# (a robot on a pedestal) and its half-circle centre 0.50 m in front, the shoulder-wrist distance stays in
+# 0.45-0.74 m (elbow 31-97 deg) and every joint keeps >= 0.37 rad (21 deg) from its limits along the whole path.
+CHAMFER_REACHABLE_POSE = (0.50, 0.0, -0.10)
 
-# A workpiece position (workpiece axes parallel to the base's) from which the whole chamfer path is reachable with
-# the pen with wide joint margins.  See solve_tcp_path_ik and the tests.
-CHAMFER_REACHABLE_POSE = (0.50, 0.0, 0.20)
+# Nominal posture for chamfer grinding with the pen at CHAMFER_REACHABLE_POSE [rad]: elbow up (elbow 0.11 m above
+# the shoulder), forearm reaching down over the workpiece, the pen pointing down and inwards at the path start (first
+# straight leg, u = 0).  It is the IK solution of the path start; along the path (IK warm-started from it, the tool
+# axis turning 180 deg about vertical) the joints stay within q_min..q_max =
+#   [-0.61 1.30 -0.26 -1.69 -0.58 0.72 0.99] .. [0.76 1.67 0.08 -0.54 0.82 1.72 2.02]
+# so joint 7 keeps 1.03 rad to its limit; the tightest margins are joint 6 (0.38 rad) and joint 4 (0.40 rad).
+Q_NOMINAL_CHAMFER = np.array([-0.6079, 1.2983, 0.0807, -1.6913, 0.8169, 0.8199, 1.8032])
 
 
 @dataclass(frozen=True)
@@ -89,11 +91,11 @@ class GrindingStation:
     """
 
     plant: MultibodyPlant
-    scene_graph: object
-    iiwa: object
-    tool: object
-    workpiece: object
-    tcp_frame: object
+    scene_graph: SceneGraph | None
+    iiwa: ModelInstanceIndex
+    tool: ModelInstanceIndex
+    workpiece: ModelInstanceIndex | None
+    tcp_frame: Frame
     tool_name: str
 
 
@@ -120,8 +122,8 @@ def _as_transform(pose, field: str) -> RigidTransform:
     """A RigidTransform from a RigidTransform, an (x, y, z) position or (x, y, z, qw, qx, qy, qz)."""
     if isinstance(pose, RigidTransform):
         return pose
-    arr = np.asarray(pose, dtype=float).ravel()
-    if arr.shape not in ((3,), (7,)) or not np.all(np.isfinite(arr)):
+    arr = _float_array(pose)
+    if arr is None or arr.shape not in ((3,), (7,)) or not np.all(np.isfinite(arr)):
         raise ValueError(f"{field}: expected a RigidTransform, a finite (x, y, z) or (x, y, z, qw, qx, qy, qz), "
                          f"got {pose!r}")
     if arr.shape == (3,):
@@ -129,12 +131,20 @@ def _as_transform(pose, field: str) -> RigidTransform:
     return RigidTransform(_rotation_from_wxyz(arr[3:], field), arr[:3])
 
 
+def _float_array(value) -> np.ndarray | None:
+    """``value`` as a flat float array, or None if it is not numeric."""
+    try:
+        return np.asarray(value, dtype=float).ravel()
+    except (TypeError, ValueError):
+        return None
+
+
 def _rotation_from_wxyz(q, field: str) -> RotationMatrix:
     """RotationMatrix from a unit quaternion (w, x, y, z); raises ValueError if it is not (close to) unit."""
-    q = np.asarray(q, dtype=float).ravel()
-    norm = np.linalg.norm(q) if q.shape == (4,) else np.nan
+    q = _float_array(q)
+    norm = np.linalg.norm(q) if q is not None and q.shape == (4,) else np.nan
     if not np.isfinite(norm) or abs(norm - 1.0) > 1e-2:
-        raise ValueError(f"{field}: expected a unit quaternion (w, x, y, z), got {q.tolist()}")
+        raise ValueError(f"{field}: expected a unit quaternion (w, x, y, z), got {q if q is None else q.tolist()}")
     return RotationMatrix(Quaternion(q / norm))
 
 
@@ -204,6 +214,8 @@ def _make_plant(builder_or_plant, config):
 def make_station_plant(tool: str | Path = "pen", workpiece: str | Path = "none", workpiece_pose=DEFAULT_CHAMFER_POSE,
                        time_step: float = 1e-3) -> GrindingStation:
     """A finalized stand-alone plant (no SceneGraph, no contact) of the station, for IK and controller models."""
+    if not np.isfinite(time_step) or time_step < 0.0:
+        raise ValueError(f"time_step: expected 0 (continuous) or a discrete step > 0 s, got {time_step}")
     return add_grinding_station(MultibodyPlant(time_step), tool, workpiece, workpiece_pose)
 
 
@@ -220,8 +232,8 @@ def _check_plant_for_ik(plant, tcp_frame) -> int:
 
 def _check_vector(value, size: int, field: str) -> np.ndarray:
     """A finite float vector of the given size, or ValueError."""
-    arr = np.asarray(value, dtype=float).ravel()
-    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+    arr = _float_array(value)
+    if arr is None or arr.shape != (size,) or not np.all(np.isfinite(arr)):
         raise ValueError(f"{field}: expected {size} finite numbers, got {value!r}")
     return arr
 

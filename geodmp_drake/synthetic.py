@@ -21,7 +21,7 @@ from .demonstration import Demonstration
 __all__ = ["ChamferGeometry", "chamfer_demonstration", "DEFAULT_CHAMFER_POSE"]
 
 # Where the default scenarios put the workpiece frame in the robot base frame (x forward, z up) [m].
-DEFAULT_CHAMFER_POSE = (0.60, 0.0, 0.20)
+DEFAULT_CHAMFER_POSE = (0.50, 0.0, -0.10)
 
 
 def _rotation_to_quaternion(r: np.ndarray) -> np.ndarray:
@@ -62,12 +62,15 @@ class ChamferGeometry:
     radius : radius of the half circle (outer edge of the top face).
     bevel : leg of the 45 deg chamfer (its width on the top face and its depth on the side face).
     thickness : plate thickness below the top face.
+    path_margin : how far from the square ends of the legs the demonstrated path starts and ends (a tool on the
+        very end of the bevel would slide off it).
     """
 
     leg_length: float = 0.10
     radius: float = 0.06
     bevel: float = 0.004
     thickness: float = 0.03
+    path_margin: float = 0.01
 
     @property
     def length(self) -> float:
@@ -153,11 +156,12 @@ def chamfer_demonstration(rate: float = 100.0, *, seed: int = 0, geometry: Chamf
         raise ValueError(f"feed_speed: expected a speed > 0 m/s, got {feed_speed}")
     geo = geometry or ChamferGeometry()
     rest = 0.5
-    moving_time = geo.length / feed_speed
-    pause_at = moving_time * geo.leg_length / geo.length
+    travel = geo.length - 2.0 * geo.path_margin
+    moving_time = travel / feed_speed
+    pause_at = moving_time * (geo.leg_length - geo.path_margin) / travel
     t_fine, prog = _feed_profile(moving_time, pause_at, pause, rest, 1e-4)
     t = np.arange(0.0, t_fine[-1], 1.0 / rate)
-    u = np.interp(t, t_fine, prog) * geo.length
+    u = geo.path_margin + np.interp(t, t_fine, prog) * travel
     wobble = np.deg2rad(wobble_deg) * np.sin(2 * np.pi * u / (0.5 * geo.leg_length))
     pos, q = geo.tool_pose(u, wobble)
     pos = pos + np.asarray(origin, dtype=float)

@@ -443,7 +443,10 @@ def test_geo_dmp_error_at_1khz_is_no_worse_than_at_100hz(chamfer_100, chamfer_1k
 
 def test_geo_dmp_error_does_not_depend_on_the_sampling_rate_over_noise_realizations(clean_chamfer):
     # One noise realization moves the maximum error by +-15 % either way (0.05 deg of sensor noise near the slow
-    # start is enough); over several the 1 kHz and 100 Hz recordings give the same accuracy, two-sided.
+    # start is enough).  Over several, the 1 kHz recording is no worse than the 100 Hz one (it is usually a little
+    # better: ten times the samples under the same 50 ms smoothing kernel average more noise away), and the two
+    # stay close: a rate-dependent defect like the paper's (double differentiation of raw samples) would make
+    # 1 kHz several times worse.
     ref = PathReference(clean_chamfer.position, clean_chamfer.quaternion)
     err = {100: [], 1000: []}
     for seed in (1, 2, 3, 4):
@@ -451,7 +454,8 @@ def test_geo_dmp_error_does_not_depend_on_the_sampling_rate_over_noise_realizati
             s = resample_by_length(smooth(synthetic.chamfer_demonstration(rate, seed=seed), 0.05), 2000)
             qq, *_ = GeoDmp(30).fit(s.sigma, s.quaternion).rollout(s.sigma)
             err[rate].append(deg(orientation_error_at_position(ref, s.position, qq)[0]))
-    assert np.mean(err[1000]) == pytest.approx(np.mean(err[100]), rel=0.1), err
+    assert np.mean(err[1000]) <= 1.1 * np.mean(err[100]), err
+    assert np.mean(err[1000]) >= 0.75 * np.mean(err[100]), err
 
 
 @pytest.mark.parametrize("m", [5, 59])

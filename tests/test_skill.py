@@ -153,7 +153,7 @@ def test_unfitted_skill_refuses_to_execute():
 
 def test_fit_learns_the_demonstrated_path_lengths(skill, clean_chamfer):
     geo = synthetic.ChamferGeometry()
-    true_arc = 2 * geo.leg_length + np.pi * (geo.radius - 0.5 * geo.bevel)
+    true_arc = 2 * (geo.leg_length - geo.path_margin) + np.pi * (geo.radius - 0.5 * geo.bevel)
     assert skill.samples.arc_length == pytest.approx(true_arc, rel=0.005)
     true_geo = float(quat.distance(clean_chamfer.quaternion[1:], clean_chamfer.quaternion[:-1]).sum())
     assert skill.samples.geodesic_length == pytest.approx(true_geo, rel=0.02)

@@ -1,0 +1,1 @@
+"""Drake LeafSystems of geodmp_drake: control and sensing for the grinding station."""

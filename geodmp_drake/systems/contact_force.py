@@ -1,0 +1,101 @@
+"""A simulated tool force sensor computed from the plant's contact results.
+
+:class:`ToolContactForce` sums every contact that involves the tool body (hydroelastic contacts, and point-pair
+contacts where the plant fell back to point contact) and reports the force **the tool exerts on the environment**:
+
+* ``normal_force`` (1): that force along the TCP z axis (the tool axis, into the work), N; positive when pressing.
+* ``contact_force_W`` (3): the full force in the world frame, N.
+* ``in_contact`` (1): 1.0 if the tool touches anything, else 0.0.
+
+Inputs: ``contact_results`` (abstract ContactResults, from ``plant.get_contact_results_output_port()``) and
+``plant_state`` (the plant's full state, from ``plant.get_state_output_port()``), from which the TCP axis is
+computed in a private plant context (cheaper than converting the plant's body-pose list to Python).
+"""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults, MultibodyPlant
+from pydrake.systems.framework import LeafSystem
+
+__all__ = ["ToolContactForce", "tool_force_from_contact_results"]
+
+
+def tool_force_from_contact_results(results: ContactResults, tool_geometries: frozenset, tool_body_index) -> tuple:
+    """(force the tool exerts on the rest in world [3], number of tool contacts) from a ContactResults.
+
+    Hydroelastic: ``F_Ac_W`` is the force on the body of ``id_M``, so it is the force on the tool when the tool's
+    geometry is ``id_M`` and the reaction otherwise.  Point pairs: ``contact_force`` is the force on body B.
+    """
+    force_on_tool = np.zeros(3)
+    count = 0
+    for i in range(results.num_hydroelastic_contacts()):
+        info = results.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        if surface.id_M() in tool_geometries:
+            force_on_tool += info.F_Ac_W().translational()
+        elif surface.id_N() in tool_geometries:
+            force_on_tool -= info.F_Ac_W().translational()
+        else:
+            continue
+        count += 1
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        if info.bodyB_index() == tool_body_index:
+            force_on_tool += info.contact_force()
+        elif info.bodyA_index() == tool_body_index:
+            force_on_tool -= info.contact_force()
+        else:
+            continue
+        count += 1
+    return -force_on_tool, count
+
+
+class ToolContactForce(LeafSystem):
+    """Normal and world contact force of the tool (see the module docstring for ports and signs)."""
+
+    def __init__(self, plant: MultibodyPlant, tcp_frame):
+        """``plant``: the finalized simulation plant; ``tcp_frame``: the tool's ``tcp`` frame (its body = the tool)."""
+        super().__init__()
+        if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
+            raise ValueError(f"plant: expected a finalized MultibodyPlant, got {plant!r}")
+        if tcp_frame is None or not hasattr(tcp_frame, "body"):
+            raise ValueError(f"tcp_frame: expected a Frame of the plant, got {tcp_frame!r}")
+        body = tcp_frame.body()
+        self._plant, self._frame, self._ctx = plant, tcp_frame, plant.CreateDefaultContext()
+        self._tool_body_index = body.index()
+        self._tool_geometries = frozenset(plant.GetCollisionGeometriesForBody(body))
+        if not self._tool_geometries:
+            raise ValueError(f"tcp_frame: expected its body '{body.name()}' to have collision geometry, it has none")
+        self._contact_port = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._state_port = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        # All three outputs come from one cached evaluation: [normal, force_W (3), in_contact].
+        self._all = self.DeclareVectorOutputPort(
+            "contact_summary", 5, self._calc_all, {self._contact_port.ticket(), self._state_port.ticket()})
+        self.DeclareVectorOutputPort("normal_force", 1, self._calc_normal, {self._all.cache_entry().ticket()})
+        self.DeclareVectorOutputPort("contact_force_W", 3, self._calc_world, {self._all.cache_entry().ticket()})
+        self.DeclareVectorOutputPort("in_contact", 1, self._calc_in_contact, {self._all.cache_entry().ticket()})
+
+    def _force(self, context) -> tuple:
+        """(force by the tool in world, contact count) of the current contact results."""
+        results = self._contact_port.Eval(context)
+        return tool_force_from_contact_results(results, self._tool_geometries, self._tool_body_index)
+
+    def _calc_all(self, context, output) -> None:
+        force, count = self._force(context)
+        output.SetFromVector([float(force @ self.tool_axis_W(context)), force[0], force[1], force[2],
+                              1.0 if count > 0 else 0.0])
+
+    def tool_axis_W(self, context) -> np.ndarray:
+        """Unit TCP z axis in the world frame."""
+        self._plant.SetPositionsAndVelocities(self._ctx, self._state_port.Eval(context))
+        return self._frame.CalcPoseInWorld(self._ctx).rotation().matrix()[:, 2]
+
+    def _calc_normal(self, context, output) -> None:
+        output.SetAtIndex(0, self._all.Eval(context)[0])
+
+    def _calc_world(self, context, output) -> None:
+        output.SetFromVector(self._all.Eval(context)[1:4])
+
+    def _calc_in_contact(self, context, output) -> None:
+        output.SetAtIndex(0, self._all.Eval(context)[4])

@@ -1,0 +1,284 @@
+"""The shipped models (iiwa14, tools, chamfer workpiece), the station builder and TCP inverse kinematics."""
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+
+from pydrake.geometry import Role  # noqa: E402
+from pydrake.multibody.parsing import Parser  # noqa: E402
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant  # noqa: E402
+from pydrake.systems.framework import DiagramBuilder  # noqa: E402
+
+from geodmp_drake.station import (  # noqa: E402
+    CHAMFER_REACHABLE_POSE,
+    MODELS_DIR,
+    Q_NOMINAL_CHAMFER,
+    add_grinding_station,
+    joint_limit_margins,
+    make_station_plant,
+    solve_tcp_ik,
+    solve_tcp_path_ik,
+)
+from geodmp_drake.synthetic import ChamferGeometry  # noqa: E402
+
+pytestmark = pytest.mark.drake
+
+Q_TEST = np.array([0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0])
+
+
+@pytest.fixture(scope="module")
+def arm():
+    """The bare iiwa14 (base welded) and a context."""
+    plant = MultibodyPlant(1e-3)
+    model = Parser(plant).AddModels(str(MODELS_DIR / "iiwa14.urdf"))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model))
+    plant.Finalize()
+    return plant, model, plant.CreateDefaultContext()
+
+
+@pytest.fixture(scope="module")
+def pen_station():
+    """Stand-alone plant with the pen and the chamfer workpiece at the reachable pose."""
+    return make_station_plant("pen", "chamfer", CHAMFER_REACHABLE_POSE)
+
+
+def _origin(plant, context, frame_name):
+    return plant.GetFrameByName(frame_name).CalcPoseInWorld(context).translation()
+
+
+# ------------------------------------------------------------------------------------------------------- iiwa14
+
+def test_fk_at_zero(arm):
+    plant, _, ctx = arm
+    plant.SetPositions(ctx, np.zeros(7))
+    np.testing.assert_allclose(_origin(plant, ctx, "iiwa_link_7"), [0, 0, 1.261], atol=1e-9)
+    np.testing.assert_allclose(_origin(plant, ctx, "iiwa_link_ee"), [0, 0, 1.306], atol=1e-9)
+    np.testing.assert_allclose(_origin(plant, ctx, "iiwa_frame_ee"), [0, 0, 1.396], atol=1e-9)
+
+
+def test_fk_and_gravity_at_test_posture(arm):
+    plant, _, ctx = arm
+    plant.SetPositions(ctx, Q_TEST)
+    np.testing.assert_allclose(_origin(plant, ctx, "iiwa_link_ee"), [0.6916, 0.0, 0.5078], atol=1e-4)
+    tau_g = plant.CalcGravityGeneralizedForces(ctx)
+    expected = np.array([0.0, 54.843, 0.481, -23.034, 0.695, 0.618, 0.0])
+    np.testing.assert_allclose(tau_g, expected, rtol=1e-3, atol=1e-6)
+
+
+def test_mass_matrix_diagonal_includes_reflected_inertia(arm):
+    plant, _, ctx = arm
+    plant.SetPositions(ctx, np.zeros(7))
+    diag = np.diag(plant.CalcMassMatrix(ctx))
+    np.testing.assert_allclose(diag, [3.454, 8.560, 3.414, 4.255, 1.333, 1.179, 1.163], atol=6e-4)
+
+
+def test_total_arm_mass(arm):
+    plant, _, ctx = arm
+    assert plant.CalcTotalMass(ctx) == pytest.approx(30.61, abs=1e-9)
+
+
+def test_joint_limits_actuators_and_damping(arm):
+    plant, model, _ = arm
+    pos = np.deg2rad([170, 120, 170, 120, 170, 120, 175])
+    np.testing.assert_allclose(plant.GetPositionUpperLimits(), pos, atol=1e-9)
+    np.testing.assert_allclose(plant.GetPositionLowerLimits(), -pos, atol=1e-9)
+    np.testing.assert_allclose(plant.GetVelocityUpperLimits(), np.deg2rad([85, 85, 100, 75, 130, 135, 135]), atol=1e-9)
+    np.testing.assert_allclose(plant.GetAccelerationUpperLimits(), [8.57, 8.57, 8.74, 11.36, 12.23, 15.72, 15.72])
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(model)]
+    np.testing.assert_allclose([a.effort_limit() for a in actuators], [320, 320, 176, 176, 110, 40, 40])
+    np.testing.assert_allclose([a.default_gear_ratio() for a in actuators], [160, 160, 160, 160, 100, 160, 160])
+    assert all(a.joint().default_damping() == 0.5 for a in actuators)
+
+
+def test_collision_geometry_is_primitive_and_wrist_filtered():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 1e-3)
+    model = Parser(plant).AddModels(str(MODELS_DIR / "iiwa14.urdf"))[0]
+    plant.Finalize()
+    inspector = scene_graph.model_inspector()
+    ids = {name: plant.GetCollisionGeometriesForBody(plant.GetBodyByName(name, model))
+           for name in [f"iiwa_link_{i}" for i in range(8)]}
+    shapes = {inspector.GetShape(g).__class__.__name__ for gs in ids.values() for g in gs}
+    assert shapes <= {"Sphere", "Cylinder"}
+    assert all(ids.values())
+    assert inspector.CollisionFiltered(ids["iiwa_link_5"][0], ids["iiwa_link_7"][0])
+    assert not inspector.CollisionFiltered(ids["iiwa_link_1"][0], ids["iiwa_link_5"][0])
+    assert all(inspector.GetProperties(g, Role.kProximity).HasGroup("hydroelastic") is False
+               for gs in ids.values() for g in gs)
+
+
+def test_models_are_local_files():
+    for path in list(MODELS_DIR.glob("*.sdf")) + list(MODELS_DIR.glob("*.urdf")):
+        assert "package://" not in path.read_text(), path
+
+
+# -------------------------------------------------------------------------------------------------------- tools
+
+@pytest.mark.parametrize("tool, length", [("pen", 0.130), ("disc", 0.090)])
+def test_tool_tcp_frame_on_the_flange_axis(tool, length):
+    station = make_station_plant(tool)
+    plant = station.plant
+    ctx = plant.CreateDefaultContext()
+    for q in (np.zeros(7), Q_TEST):
+        plant.SetPositions(ctx, q)
+        X_F = plant.GetFrameByName("iiwa_link_ee_kuka").CalcPoseInWorld(ctx)
+        X_T = station.tcp_frame.CalcPoseInWorld(ctx)
+        X_FT = X_F.inverse() @ X_T
+        np.testing.assert_allclose(X_FT.translation(), [0, 0, length], atol=1e-12)
+        np.testing.assert_allclose(X_FT.rotation().matrix(), np.eye(3), atol=1e-12)
+    plant.SetPositions(ctx, np.zeros(7))
+    np.testing.assert_allclose(station.tcp_frame.CalcPoseInWorld(ctx).translation(), [0, 0, 1.306 + length],
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("tool, modulus", [("pen", 1e7), ("disc", 5e5)])
+def test_tool_tip_is_compliant_hydroelastic(tool, modulus):
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, tool, "none")
+    geometries = station.plant.GetCollisionGeometriesForBody(station.tcp_frame.body())
+    assert len(geometries) == 1
+    props = station.scene_graph.model_inspector().GetProperties(geometries[0], Role.kProximity)
+    assert props.GetProperty("hydroelastic", "hydroelastic_modulus") == modulus
+    assert props.GetProperty("material", "coulomb_friction").dynamic_friction() == pytest.approx(0.3)
+
+
+# ---------------------------------------------------------------------------------------------------- workpiece
+
+def _generator():
+    spec = importlib.util.spec_from_file_location("generate_chamfer_workpiece",
+                                                  MODELS_DIR / "generate_chamfer_workpiece.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_workpiece_files_match_the_generator(tmp_path):
+    gen = _generator()
+    gen.generate(tmp_path)
+    for name in (gen.MESH_NAME, gen.SDF_NAME):
+        assert (tmp_path / name).read_text() == (MODELS_DIR / name).read_text(), name
+    vertices, tris = gen.build_mesh(ChamferGeometry())
+    assert len(tris) < 1000
+    assert vertices[:, 2].max() == pytest.approx(0.0) and vertices[:, 2].min() == pytest.approx(-0.03)
+
+
+def test_generator_rejects_bad_segment_count():
+    with pytest.raises(ValueError, match="arc_segments"):
+        _generator().outline_parameters(ChamferGeometry(), 2)
+
+
+def test_chamfer_tool_path_lies_on_the_bevel():
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, "pen", "chamfer", (0.0, 0.0, 0.0))
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    query = station.scene_graph.get_query_output_port().Eval(station.scene_graph.GetMyContextFromRoot(ctx))
+    inspector = query.inspector()
+    wp_geometry = station.plant.GetCollisionGeometriesForBody(station.plant.GetBodyByName("workpiece"))[0]
+    geo = ChamferGeometry()
+    pos, _ = geo.tool_pose(np.linspace(0.0, geo.length, 300))
+
+    def distance(p):
+        hits = [d for d in query.ComputeSignedDistanceToPoint(p, 0.05) if d.id_G == wp_geometry]
+        assert hits, p
+        return hits[0].distance
+
+    assert inspector.GetShape(wp_geometry).__class__.__name__ == "Mesh"
+    d = np.array([distance(p) for p in pos])
+    assert np.abs(d).max() < 2e-5  # the chord sag of the 64-piece half circle is 12 um
+    assert distance([-0.05, 0.0, 0.001]) == pytest.approx(0.001, abs=1e-9)  # above the top face
+    assert distance([-0.05, 0.0, -0.015]) < -0.01  # inside the plate
+
+
+# ------------------------------------------------------------------------------------------------------ station
+
+def test_station_in_a_diagram_uses_the_lagged_hydroelastic_plant():
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, "disc", "chamfer", CHAMFER_REACHABLE_POSE)
+    assert station.plant.time_step() == 1e-3
+    assert station.plant.get_discrete_contact_approximation().name == "kLagged"
+    assert station.plant.get_contact_model().name == "kHydroelasticWithFallback"
+    assert station.plant.num_positions() == 7
+    X = station.plant.GetFrameByName("workpiece").CalcPoseInWorld(station.plant.CreateDefaultContext())
+    np.testing.assert_allclose(X.translation(), CHAMFER_REACHABLE_POSE)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(tool="hammer"), "tool"),
+    (dict(workpiece="missing.sdf"), "workpiece"),
+    (dict(workpiece_pose=(0.0, 0.0)), "workpiece_pose"),
+    (dict(workpiece_pose=(0.5, 0, 0, 2.0, 0, 0, 0)), "workpiece_pose"),
+])
+def test_station_rejects_bad_choices(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        add_grinding_station(MultibodyPlant(1e-3), **kwargs)
+
+
+def test_station_rejects_a_finalized_plant():
+    plant = MultibodyPlant(1e-3)
+    plant.Finalize()
+    with pytest.raises(ValueError, match="builder_or_plant"):
+        add_grinding_station(plant)
+
+
+# ----------------------------------------------------------------------------------------------------------- IK
+
+def _chamfer_path(samples=60):
+    geo = ChamferGeometry()
+    pos, quat = geo.tool_pose(np.linspace(0.0, geo.length, samples))
+    return pos + np.asarray(CHAMFER_REACHABLE_POSE), quat
+
+
+def test_ik_reaches_the_whole_chamfer_path_inside_the_limits(pen_station):
+    plant, tcp = pen_station.plant, pen_station.tcp_frame
+    pos, quat = _chamfer_path()
+    q_path = solve_tcp_path_ik(plant, tcp, pos, quat, Q_NOMINAL_CHAMFER)
+    margins = joint_limit_margins(plant, q_path)
+    assert margins.min() > 0.3, margins
+    assert margins[6] > 0.8, margins  # joint 7 while the tool axis turns 180 deg about vertical
+    ctx = plant.CreateDefaultContext()
+    for k in (0, len(pos) // 2, len(pos) - 1):
+        plant.SetPositions(ctx, q_path[k])
+        X = tcp.CalcPoseInWorld(ctx)
+        assert np.abs(X.translation() - pos[k]).max() <= 1.01e-4
+    np.testing.assert_allclose(q_path[0], Q_NOMINAL_CHAMFER, atol=1e-3)
+
+
+def test_ik_refuses_an_unreachable_pose(pen_station):
+    with pytest.raises(ValueError, match="reachable"):
+        solve_tcp_ik(pen_station.plant, pen_station.tcp_frame, [1.5, 0.0, 0.3], [0.0, 1.0, 0.0, 0.0],
+                     Q_NOMINAL_CHAMFER)
+
+
+def test_path_ik_names_the_unreachable_pose(pen_station):
+    pos, quat = _chamfer_path(5)
+    pos[3] = [1.5, 0.0, 0.3]
+    with pytest.raises(ValueError, match=r"positions\[3\]"):
+        solve_tcp_path_ik(pen_station.plant, pen_station.tcp_frame, pos, quat, Q_NOMINAL_CHAMFER, max_joint_step=1.0)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(position=[0.5, 0.0]), "position"),
+    (dict(quaternion_wxyz=[2.0, 0.0, 0.0, 0.0]), "quaternion_wxyz"),
+    (dict(q_seed=np.zeros(6)), "q_seed"),
+    (dict(joint_margin=-0.1), "joint_margin"),
+    (dict(position_tolerance=0.0), "position_tolerance"),
+])
+def test_ik_validates_its_inputs(pen_station, kwargs, field):
+    args = dict(position=[0.5, 0.0, 0.2], quaternion_wxyz=[0.0, 1.0, 0.0, 0.0], q_seed=Q_NOMINAL_CHAMFER)
+    options = {k: kwargs.pop(k) for k in list(kwargs) if k not in args}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=field):
+        solve_tcp_ik(pen_station.plant, pen_station.tcp_frame, **args, **options)
+
+
+def test_tool_and_workpiece_can_be_given_as_paths():
+    station = make_station_plant(str(MODELS_DIR / "grinding_disc.sdf"), MODELS_DIR / "chamfer_workpiece.sdf",
+                                 CHAMFER_REACHABLE_POSE)
+    ctx = station.plant.CreateDefaultContext()
+    np.testing.assert_allclose(station.tcp_frame.CalcPoseInWorld(ctx).translation(), [0, 0, 1.396], atol=1e-12)
+    assert station.workpiece is not None
