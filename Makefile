@@ -15,12 +15,13 @@ test: $(VENV)/.installed
 	$(PY) -m pytest -q
 
 demo: $(VENV)/.installed
-	$(PY) bench/orientation_accuracy.py --out $(OUT)/orientation
+	$(PY) diagrams/chamfer_grinding.py --out $(OUT)/chamfer
 
 bench: $(VENV)/.installed
 	$(PY) bench/orientation_accuracy.py --out bench/results
 	$(PY) bench/rlasa.py --out bench/results
 	$(PY) bench/speed.py --out bench/results
+	$(PY) bench/simulation_speed.py --out bench/results
 
 clean:
 	rm -rf $(VENV) $(OUT)

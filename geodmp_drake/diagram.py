@@ -134,7 +134,7 @@ def build_grinding_diagram(scenario: Scenario, skill: GrindingSkill, *, meshcat:
     integrator = skill.phase_integrator(ro, scenario.feed_rate, scenario.max_angular_rate, scenario.max_acceleration,
                                         stop)
     phase = builder.AddNamedSystem("phase", GeodesicPhase(ro, integrator, scenario.length_scale,
-                                                          period=plant.time_step(),
+                                                          period=scenario.control_period,
                                                           start_time=approach.grinding_start_time))
     al = builder.AddNamedSystem("al_dmp", AlDmpSystem(ro))
     geo = builder.AddNamedSystem("geo_dmp", GeoDmpSystem(ro))
@@ -225,7 +225,7 @@ def simulate(gd: GrindingDiagram, duration: float | None = None, *, record: bool
     ctx = sim.get_mutable_context()
     gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(ctx), gd.station.iiwa, gd.q0)
     if record and gd.meshcat is not None:
-        gd.visualizer.StartRecording(set_visualizations_while_recording=False)
+        gd.visualizer.StartRecording(set_transforms_while_recording=False)
     sim.Initialize()
     phase = gd.systems["phase"]
     phase_ctx = phase.GetMyContextFromRoot(ctx)

@@ -80,8 +80,10 @@ class Scenario:
     length_scale [m/rad] : pose-path metric of the shared phase.
     force_scale : multiplies the learned normal force.
     settle_time [s] : simulated time after the phase reaches the end; duration [s] : 0 = approach + path + settle.
-    control_period [s] : period of the impedance controller (the phase and the primitives run at the plant step,
-        1 kHz; the paper ran its impedance controller at 125 Hz and its DMPs at 1 kHz).
+    control_period [s] : period of the impedance controller and of the phase that drives the primitives (a whole
+        multiple of the plant step; the controller samples the primitives only at this period, so a faster phase
+        would add cost and nothing else.  The paper ran its impedance controller at 125 Hz and its DMPs at 1 kHz;
+        here 8 ms destabilizes the force loop on the stiff contact, 4 ms does not).
     q_nominal : nominal joint posture (7) [rad]; empty = the station's default for the tool.
     gains : the controller's ImpedanceGains; approach, push, visualization : see their classes.
     plant_config : Drake's MultibodyPlantConfig.
