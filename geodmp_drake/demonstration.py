@@ -151,10 +151,12 @@ def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
 
     Position and force are filtered componentwise; the sign-continuous quaternion is filtered componentwise and
     renormalized (for the small spread within one kernel this equals the intrinsic mean to well below 0.01 deg).
-    Non-uniform sampling is first interpolated to the median step.  Ends are padded by mirroring the samples next
-    to them, so a motion that starts and ends at rest keeps its end points, averaged over the kernel like every
-    other sample (repeating the end sample instead would keep half of that one sample's noise in the start and
-    goal of everything learned from it).  ``time_constant = 0`` returns the input.
+    Non-uniform sampling is first interpolated to the median step.  Ends are padded by point reflection about a
+    least-squares line through the samples within four kernel widths of the end (:func:`_smooth_keep_ends`), so an
+    end keeps its position *and* its trend: a motion that ends at rest keeps its end point averaged over the
+    kernel like every other sample, and one that is still moving at the end is not pulled back along its path
+    (mirror padding moved such an end by about 0.7 x speed x time_constant, e.g. 2 deg on R-LASA's Zshape).
+    ``time_constant = 0`` returns the input.
     """
     if not np.isfinite(time_constant) or time_constant < 0.0:
         raise ValueError(f"time_constant: expected a finite value >= 0 s, got {time_constant}")
@@ -172,25 +174,40 @@ def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
         q = quat.normalize(np.column_stack([np.interp(tt, t, demo.quaternion[:, i]) for i in range(4)]))
         f = np.interp(tt, t, demo.force)
     width = time_constant / dt
-    p = gaussian_filter1d(p, width, axis=0, mode="reflect")
-    q = quat.normalize(gaussian_filter1d(q, width, axis=0, mode="reflect"))
-    f = gaussian_filter1d(f, width, mode="reflect")
+    p = _smooth_keep_ends(p, width, fit_ends=True)
+    q = quat.normalize(_smooth_keep_ends(q, width, fit_ends=True))
+    f = _smooth_keep_ends(f, width, fit_ends=True)
     return Demonstration(tt, p, q, f)
 
 
-def _smooth_keep_ends(x: np.ndarray, width: float) -> np.ndarray:
+def _line_end_value(x: np.ndarray, m: int) -> np.ndarray:
+    """Value at index 0 of the least-squares line through ``x[:m]`` (per column)."""
+    k = np.arange(m, dtype=float)
+    kc = k - k.mean()
+    slope = np.tensordot(kc, x[:m] - x[:m].mean(axis=0), axes=(0, 0)) / float(kc @ kc)
+    return x[:m].mean(axis=0) - slope * k.mean()
+
+
+def _smooth_keep_ends(x: np.ndarray, width: float, fit_ends: bool = False) -> np.ndarray:
     """Gaussian filter along axis 0 that keeps the end values and linear trends at the ends.
 
     The ends are padded by point reflection (``2 x_0 - x_k``), so a ramp, which is what any coordinate looks like
     near the ends when sampled in path length, is not pulled inwards (edge padding would shift the end points
-    by about 0.4 x width x step).
+    by about 0.4 x width x step).  With ``fit_ends`` the reflection centre is not the raw end sample but the
+    least-squares line through the samples within four kernel widths of it, so noise on the end sample is averaged
+    away like everywhere else (for noisy recordings).
     """
     n = len(x)
     pad = min(int(4.0 * width + 0.5) + 1, n - 1)
     if pad < 1:
         return x
-    head = 2.0 * x[:1] - x[pad:0:-1]
-    tail = 2.0 * x[-1:] - x[-2:-pad - 2:-1]
+    x0, x1 = x[:1], x[-1:]
+    if fit_ends:
+        m = min(max(int(4.0 * width) + 2, 3), n)
+        x0 = _line_end_value(x, m)[None]
+        x1 = _line_end_value(x[::-1], m)[None]
+    head = 2.0 * x0 - x[pad:0:-1]
+    tail = 2.0 * x1 - x[-2:-pad - 2:-1]
     xp = np.concatenate([head, x, tail], axis=0)
     return gaussian_filter1d(xp, width, axis=0, mode="nearest")[pad:pad + n]
 

@@ -1,0 +1,425 @@
+"""Simulation speed of the full grinding diagram vs a C++-only baseline with the same plant and contact.
+
+    PYTHONPATH=. python bench/simulation_speed.py [--out DIR] [--quick] [--repeats R] [--kp KP]
+
+Measured in one process, interleaved (full, baseline, no-contact, full, baseline, no-contact, ...), after an untimed
+warm-up round; medians are reported.  The machine has 2 cores and is shared, so the load average is recorded before
+every run (``os.getloadavg()``) and the ratios (same process, same round) matter more than the absolute times.
+
+* ``full``: ``build_grinding_diagram(Scenario(), skill)`` (no meshcat) and ``simulate(gd)`` -- the whole chamfer:
+  approach, path at the scenario feed rate (phase stopping on), settle (``--quick``: ``simulate(gd, 4.0)``).  The
+  wall time is ``SimulationResult.wall`` (``Simulator.AdvanceTo`` only); the build time is timed separately.
+* ``baseline``: the same station (``add_grinding_station(builder, "pen", "chamfer", scenario.workpiece_position,
+  config=scenario.plant_config)``: 1 ms discrete plant, hydroelastic with fallback, lagged) driven by Drake's C++
+  ``InverseDynamicsController`` (controller plant ``make_station_plant("pen", "none")``: 7 dofs, tool welded;
+  kp = ``--kp`` (default 200), kd = 2 sqrt(kp), ki = 0) tracking a precomputed joint trajectory: the skill's
+  execution at the scenario feed rate (``skill.execute(feed_rate, dt=0.02)``) with the TCP pushed 0.5 mm along the
+  tool axis (TCP z) into the work, IK along it (``solve_tcp_path_ik``, warm-started from ``gd.q0``), a
+  ``PiecewisePolynomial.CubicShapePreserving`` of q(t) shifted by the full diagram's approach time
+  (``gd.grinding_start``: the baseline holds the pressed start posture while the full diagram approaches) into a
+  ``TrajectorySource(output_derivative_order=1)`` -> desired state (q, qdot).  The plant starts at the first IK
+  posture; it is simulated for exactly the simulated span of the full run of the same round.  Contact is probed
+  every 0.1 s on a clone of the context, outside the timed region (only the ``AdvanceTo`` calls are timed).
+* ``no_contact``: the baseline with the workpiece removed (same trajectory, nothing to touch): separates the cost of
+  hydroelastic contact from the cost of plant + controller.
+* ``baseline_contact_log`` (untimed diagnostic, run once): the baseline plus the library's ``ToolContactForce`` and
+  a 1 kHz ``VectorLogSink`` of its summary (what the full diagram logs), to see whether the pen stays in contact on
+  every step or bounces.
+
+Per-step cost = wall / (simulated / plant time step) in us per 1 ms plant step.
+"""
+from __future__ import annotations
+
+import gc
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common as C  # noqa: E402
+
+from pydrake.systems.analysis import Simulator  # noqa: E402
+from pydrake.systems.controllers import InverseDynamicsController  # noqa: E402
+from pydrake.systems.framework import DiagramBuilder  # noqa: E402
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource  # noqa: E402
+from pydrake.trajectories import PiecewisePolynomial  # noqa: E402
+
+from geodmp_drake.diagram import build_grinding_diagram, planned_duration, simulate, skill_from_scenario  # noqa: E402
+from geodmp_drake.report import grinding_metrics  # noqa: E402
+from geodmp_drake.scenario import Scenario  # noqa: E402
+from geodmp_drake.station import add_grinding_station, make_station_plant, solve_tcp_ik, solve_tcp_path_ik  # noqa: E402
+from geodmp_drake.systems.contact_force import ToolContactForce, tool_force_from_contact_results  # noqa: E402
+
+PRESS_DEPTH = 5e-4  # [m] the commanded TCP path is pushed this far along the tool axis into the work
+TRAJ_DT = 0.02  # [s] sampling of the skill's execution for the baseline's IK
+PROBE_PERIOD = 0.1  # [s] contact probes of the timed baseline runs
+QUICK_DURATION = 4.0  # [s] simulated in --quick
+RTF_TARGET = 2.0
+
+
+def loadavg() -> list[float]:
+    return [round(v, 2) for v in os.getloadavg()]
+
+
+def tool_axes(q: np.ndarray) -> np.ndarray:
+    """TCP z axes (K, 3) of unit quaternions (K, 4) (w, x, y, z)."""
+    w, x, y, z = q.T
+    return np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+# ------------------------------------------------------------------------------------------------ baseline
+
+def pressed_joint_trajectory(scenario: Scenario, skill, q_seed, t_offset: float, t_end: float):
+    """(PiecewisePolynomial q(t), IK time, K poses, TCP path) of the skill's execution pressed PRESS_DEPTH into the
+    work, starting at ``t_offset``; only the part up to ``t_end`` (simulation time) is solved."""
+    ex = skill.execute(feed_rate=scenario.feed_rate, dt=TRAJ_DT, max_angular_rate=scenario.max_angular_rate,
+                       max_acceleration=scenario.max_acceleration)
+    keep = ex.t + t_offset <= t_end + TRAJ_DT + 1e-9
+    keep[:2] = True
+    t = ex.t[keep] + t_offset
+    p = ex.position[keep] + PRESS_DEPTH * tool_axes(ex.quaternion[keep])
+    st = make_station_plant("pen", "none")
+    t0 = time.perf_counter()
+    q, relaxed = path_ik(st, p, ex.quaternion[keep], q_seed)
+    ik_s = time.perf_counter() - t0
+    traj = PiecewisePolynomial.CubicShapePreserving(t, q.T, zero_end_point_derivatives=True)
+    return traj, ik_s, {"poses": int(len(t)), "execution_duration_s": float(ex.t[-1]), "t": t, "q": q,
+                        "p": p, "quaternion": ex.quaternion[keep], "relaxed_poses": relaxed}
+
+
+def path_ik(st, p, quats, q_seed, max_joint_step: float = 0.25):
+    """IK along the path, warm-started, like ``solve_tcp_path_ik``; a pose that the library's check refuses with
+    the default tolerances (0.1 mm, 1 mrad) is solved again with 3x those tolerances and its index returned.
+
+    ``solve_tcp_path_ik`` alone fails on this path (see the JSON notes): SNOPT reports success with an orientation
+    error of 1.04 mrad (tolerance 1 mrad) at poses 8-11 of the 20 ms execution, and ``_verify_ik`` allows 1 %."""
+    try:
+        return solve_tcp_path_ik(st.plant, st.tcp_frame, p, quats, q_seed), []
+    except ValueError:
+        pass
+    out, relaxed, q_prev = np.empty((len(p), st.plant.num_positions())), [], np.asarray(q_seed, dtype=float)
+    for k in range(len(p)):
+        try:
+            out[k] = solve_tcp_ik(st.plant, st.tcp_frame, p[k], quats[k], q_prev, q_nominal=q_seed)
+        except ValueError:
+            out[k] = solve_tcp_ik(st.plant, st.tcp_frame, p[k], quats[k], q_prev, q_nominal=q_seed,
+                                  position_tolerance=3e-4, orientation_tolerance=3e-3)
+            relaxed.append(k)
+        if k and np.max(np.abs(out[k] - q_prev)) > max_joint_step:
+            raise ValueError(f"IK: joint step > {max_joint_step} rad between poses {k - 1} and {k}")
+        q_prev = out[k]
+    return out, relaxed
+
+
+def build_baseline(scenario: Scenario, traj, q_start, kp: float, *, workpiece: str = "chamfer",
+                   contact_log: bool = False) -> dict:
+    """The C++-only diagram: station + InverseDynamicsController + TrajectorySource (see the module docstring)."""
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, "pen", workpiece, scenario.workpiece_position,
+                                   config=scenario.plant_config)
+    plant = station.plant
+    ctrl_station = make_station_plant("pen", "none")  # 7 dofs, the tool welded: the controller's model
+    n = ctrl_station.plant.num_positions()
+    kp_v = np.full(n, kp)
+    idc = builder.AddNamedSystem("idc", InverseDynamicsController(
+        ctrl_station.plant, kp_v, np.zeros(n), 2.0 * np.sqrt(kp_v), False))
+    src = builder.AddNamedSystem("q_desired", TrajectorySource(traj, output_derivative_order=1))
+    builder.Connect(plant.get_state_output_port(station.iiwa), idc.get_input_port_estimated_state())
+    builder.Connect(src.get_output_port(), idc.get_input_port_desired_state())
+    builder.Connect(idc.get_output_port_control(), plant.get_actuation_input_port(station.iiwa))
+    loggers = {}
+    if contact_log:
+        sensor = builder.AddNamedSystem("tool_force_sensor", ToolContactForce(plant, station.tcp_frame))
+        builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+        builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
+        loggers["contact"] = LogVectorOutput(sensor.GetOutputPort("contact_summary"), builder, plant.time_step())
+        loggers["state"] = LogVectorOutput(plant.get_state_output_port(station.iiwa), builder, 0.01)
+    diagram = builder.Build()
+    return {"diagram": diagram, "plant": plant, "station": station, "idc": idc, "loggers": loggers,
+            "q_start": np.asarray(q_start), "ctrl_station": ctrl_station}
+
+
+def contact_probe(b: dict, root_context) -> tuple[int, float]:
+    """(number of tool contacts, normal force [N]) at the current state, evaluated on a clone of the context."""
+    plant, station = b["plant"], b["station"]
+    ctx = root_context.Clone()
+    pctx = plant.GetMyContextFromRoot(ctx)
+    results = plant.get_contact_results_output_port().Eval(pctx)
+    body = station.tcp_frame.body()
+    if "tool_geometries" not in b:
+        b["tool_geometries"] = frozenset(plant.GetCollisionGeometriesForBody(body))
+    force, count = tool_force_from_contact_results(results, b["tool_geometries"], body.index())
+    axis = station.tcp_frame.CalcPoseInWorld(pctx).rotation().matrix()[:, 2]
+    return count, float(force @ axis)
+
+
+def run_baseline(b: dict, duration: float, *, probe: bool = True) -> dict:
+    sim = Simulator(b["diagram"])
+    ctx = sim.get_mutable_context()
+    b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(ctx), b["station"].iiwa, b["q_start"])
+    sim.Initialize()
+    steps = int(round(duration / PROBE_PERIOD)) if probe else 1
+    wall, probes = 0.0, []
+    gc.collect()
+    for k in range(1, steps + 1):
+        t_target = duration if k == steps else k * PROBE_PERIOD
+        t0 = time.perf_counter()
+        sim.AdvanceTo(t_target)
+        wall += time.perf_counter() - t0
+        if probe:
+            probes.append((ctx.get_time(), *contact_probe(b, ctx)))
+    integ = sim.get_integrator()
+    out = {"simulated_s": float(ctx.get_time()), "wall_s": wall, "simulator_steps": int(sim.get_num_steps_taken()),
+           "integrator_steps": int(integ.get_num_steps_taken()),
+           "derivative_evaluations": int(integ.get_num_derivative_evaluations()), "ctx": ctx}
+    if probe:
+        arr = np.array(probes)
+        out["probes"] = arr
+    return out
+
+
+def contact_stats(t: np.ndarray, in_contact: np.ndarray, normal: np.ndarray, t0: float, t1: float) -> dict:
+    """Contact fraction, losses and normal-force statistics in [t0, t1]."""
+    w = (t >= t0) & (t <= t1)
+    c, f = in_contact[w] > 0.5, normal[w]
+    if not w.any():
+        return {}
+    lost = np.flatnonzero(c[:-1] & ~c[1:])
+    gaps, run = [], 0
+    for v in c:
+        if not v:
+            run += 1
+        elif run:
+            gaps.append(run)
+            run = 0
+    if run:
+        gaps.append(run)
+    dt = float(np.median(np.diff(t[w]))) if w.sum() > 1 else float("nan")
+    return {"window_s": [float(t0), float(t1)], "samples": int(w.sum()), "sample_period_s": dt,
+            "contact_fraction": float(np.mean(c)), "contact_losses": int(len(lost)),
+            "longest_gap_s": float(max(gaps) * dt) if gaps else 0.0,
+            "normal_force_mean_N": float(np.mean(f)), "normal_force_min_N": float(np.min(f)),
+            "normal_force_max_N": float(np.max(f)), "normal_force_std_N": float(np.std(f))}
+
+
+# ------------------------------------------------------------------------------------------------------ main
+
+def main(argv=None) -> int:
+    ap = C.parser(__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=None, help="interleaved rounds (default 3, quick 2; at least 2)")
+    ap.add_argument("--kp", type=float, default=200.0, help="InverseDynamicsController kp [1/s^2] (kd = 2 sqrt(kp))")
+    args = ap.parse_args(argv)
+    C.seed_everything()
+    clock = C.Stopwatch()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    repeats = max(2, args.repeats or (2 if args.quick else 3))
+    load = {"start": loadavg()}
+
+    scenario = Scenario()
+    dt = scenario.plant_config.time_step
+    t0 = time.perf_counter()
+    skill = skill_from_scenario(scenario)
+    fit_s = time.perf_counter() - t0
+    gd0 = build_grinding_diagram(scenario, skill)
+    planned = planned_duration(gd0)
+    horizon = QUICK_DURATION if args.quick else planned * 1.5 + scenario.settle_time  # IK covers any extension
+    traj, ik_s, path = pressed_joint_trajectory(scenario, skill, gd0.q0, gd0.grinding_start, horizon)
+    q_start = path["q"][0]
+    traj_end = float(path["t"][-1])
+
+    # untimed warm-up round (imports, first-call caches), and the dense contact diagnostic of the baseline
+    simulate(gd0, 0.3)
+    run_baseline(build_baseline(scenario, traj, q_start, args.kp, workpiece="none"), 0.3, probe=False)
+    diag_b = build_baseline(scenario, traj, q_start, args.kp, contact_log=True)
+    diag_span = QUICK_DURATION if args.quick else planned
+    t0 = time.perf_counter()
+    diag = run_baseline(diag_b, diag_span, probe=False)
+    diag_wall = time.perf_counter() - t0
+    print(f"  setup + diagnostic done ({clock():.0f} s)", flush=True)
+
+    runs = []
+    for rnd in range(repeats):
+        # full Python stack
+        la = loadavg()
+        gc.collect()
+        t0 = time.perf_counter()
+        gd = build_grinding_diagram(scenario, skill)
+        build_s = time.perf_counter() - t0
+        res = simulate(gd, QUICK_DURATION) if args.quick else simulate(gd)
+        span = res.simulated
+        full = {"round": rnd, "config": "full", "load_avg": la, "build_s": build_s, "simulated_s": span,
+                "wall_s": res.wall}
+        try:
+            m = grinding_metrics(res, gd)
+            full["contact_fraction_grinding"] = m["contact_fraction"]
+            full["path_completed"] = m["path_completed"]
+        except ValueError:
+            full["contact_fraction_grinding"] = None
+        lc = res.logs["contact"]
+        full["contact"] = contact_stats(res.logs["t_contact"], lc[:, 4], lc[:, 0], gd.grinding_start, span)
+        runs.append(full)
+        del res, gd
+        # C++-only baseline, with and without the workpiece, over the same simulated span
+        for name, wp in (("baseline", "chamfer"), ("no_contact", "none")):
+            la = loadavg()
+            t0 = time.perf_counter()
+            b = build_baseline(scenario, traj, q_start, args.kp, workpiece=wp)
+            build_s = time.perf_counter() - t0
+            r = run_baseline(b, span, probe=True)
+            pr = r.pop("probes")
+            r.pop("ctx")
+            row = {"round": rnd, "config": name, "load_avg": la, "build_s": build_s, **r}
+            row["contact"] = contact_stats(pr[:, 0], (pr[:, 1] > 0).astype(float), pr[:, 2], gd0.grinding_start,
+                                           span)
+            runs.append(row)
+        print(f"  round {rnd + 1}/{repeats} done ({clock():.0f} s, load {loadavg()})", flush=True)
+    load["end"] = loadavg()
+
+    for r in runs:
+        steps = r["simulated_s"] / dt
+        r["rtf"] = r["simulated_s"] / r["wall_s"]
+        r["us_per_step"] = 1e6 * r["wall_s"] / steps
+
+    def med(config, key):
+        vals = [r[key] for r in runs if r["config"] == config and r.get(key) is not None]
+        return float(np.median(vals)) if vals else None
+
+    summary = []
+    for config in ("full", "baseline", "no_contact"):
+        rs = [r for r in runs if r["config"] == config]
+        summary.append({"config": config, "repeats": len(rs), "simulated_s": med(config, "simulated_s"),
+                        "build_s": med(config, "build_s"), "wall_s": med(config, "wall_s"),
+                        "rtf": med(config, "rtf"), "rtf_min": min(r["rtf"] for r in rs),
+                        "rtf_max": max(r["rtf"] for r in rs), "us_per_step": med(config, "us_per_step"),
+                        "contact_fraction": float(np.median([r["contact"].get("contact_fraction", np.nan)
+                                                             for r in rs]))})
+    by = {s["config"]: s for s in summary}
+    # per-round ratios (same round = closest in time), then their median
+    rounds = sorted({r["round"] for r in runs})
+
+    def per_round(a, b_):
+        out_ = []
+        for k in rounds:
+            ra = next(r for r in runs if r["round"] == k and r["config"] == a)
+            rb = next(r for r in runs if r["round"] == k and r["config"] == b_)
+            out_.append(ra["us_per_step"] / rb["us_per_step"])
+        return out_
+
+    ratio_full_base = per_round("full", "baseline")
+    ratio_base_free = per_round("baseline", "no_contact")
+    ratios = {
+        "full_over_baseline_per_step": float(np.median(ratio_full_base)),
+        "full_over_baseline_per_step_rounds": ratio_full_base,
+        "baseline_over_no_contact_per_step": float(np.median(ratio_base_free)),
+        "baseline_over_no_contact_per_step_rounds": ratio_base_free,
+        "contact_cost_us_per_step": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
+        "python_stack_cost_us_per_step": by["full"]["us_per_step"] - by["baseline"]["us_per_step"],
+    }
+
+    # dense diagnostic: contact on every 1 ms step, joint and TCP tracking of the baseline
+    lc = diag_b["loggers"]["contact"].FindLog(diag["ctx"])
+    tc, dc = lc.sample_times(), lc.data().T
+    path_end = min(traj_end, diag_span)
+    ls = diag_b["loggers"]["state"].FindLog(diag["ctx"])
+    ts, xs = ls.sample_times(), ls.data().T
+    q_des = np.array([traj.value(t).ravel() for t in ts])
+    st = diag_b["ctrl_station"]
+    fk_ctx = st.plant.CreateDefaultContext()
+    p_meas = []
+    for q in xs[:, :7]:
+        st.plant.SetPositions(fk_ctx, q)
+        p_meas.append(st.tcp_frame.CalcPoseInWorld(fk_ctx).translation())
+    p_meas = np.array(p_meas)
+    p_des = C.sample_vectors(path["t"], path["p"], ts)
+    axes_des = tool_axes(C.sample_quaternions(path["t"], path["quaternion"], ts))
+    e = p_des - p_meas
+    e_axis = np.einsum("ij,ij->i", e, axes_des)  # > 0: the TCP stays short of the commanded (pressed) point
+    e_side = np.linalg.norm(e - axes_des * e_axis[:, None], axis=1)
+    wpath = ts <= path_end
+    diagnostic = {
+        "span_s": diag["simulated_s"], "wall_s": diag_wall,
+        "rtf_with_python_contact_logger": diag["simulated_s"] / diag_wall,
+        "contact_whole_run": contact_stats(tc, dc[:, 4], dc[:, 0], 0.0, diag["simulated_s"]),
+        "contact_during_path": contact_stats(tc, dc[:, 4], dc[:, 0], gd0.grinding_start, path_end),
+        "first_0.2s_normal_force_max_N": float(dc[tc <= 0.2, 0].max()),
+        "joint_tracking_error_max_rad": float(np.abs(xs[wpath, :7] - q_des[wpath]).max()),
+        "tcp_error_along_axis_mm": {"mean": 1e3 * float(e_axis[wpath].mean()), "min": 1e3 * float(e_axis[wpath].min()),
+                                    "max": 1e3 * float(e_axis[wpath].max())},
+        "tcp_error_sideways_max_mm": 1e3 * float(e_side[wpath].max()),
+        "integrator_steps": diag["integrator_steps"], "derivative_evaluations": diag["derivative_evaluations"],
+    }
+
+    cols = [("config", "config", ""), ("repeats", "n", "d"), ("simulated_s", "sim [s]", ".2f"),
+            ("build_s", "build [s]", ".3f"), ("wall_s", "wall [s]", ".2f"), ("rtf", "RTF", ".2f"),
+            ("rtf_min", "RTF min", ".2f"), ("rtf_max", "RTF max", ".2f"), ("us_per_step", "us/step", ".1f"),
+            ("contact_fraction", "contact", ".3f")]
+    print(f"\nSimulation speed (medians of {repeats} interleaved rounds; plant step {1e3 * dt:g} ms; "
+          f"load average {load['start']} at start, {load['end']} at end)")
+    print(C.table(summary, cols))
+    print(f"  full / baseline per-step cost: {ratios['full_over_baseline_per_step']:.2f}x "
+          f"(rounds {[round(v, 2) for v in ratio_full_base]}); baseline / no-contact: "
+          f"{ratios['baseline_over_no_contact_per_step']:.2f}x; contact costs {ratios['contact_cost_us_per_step']:.1f} "
+          f"us/step, the Python stack {ratios['python_stack_cost_us_per_step']:.1f} us/step")
+    print(f"  full RTF {by['full']['rtf']:.2f} (target >= {RTF_TARGET:g}: "
+          f"{'met' if by['full']['rtf'] >= RTF_TARGET else 'NOT met'}); build {by['full']['build_s']:.2f} s "
+          f"(skill fit {fit_s:.3f} s, baseline IK of {path['poses']} poses {ik_s:.1f} s)")
+    cp = diagnostic["contact_during_path"]
+    print(f"  baseline contact on every 1 ms step along the path: fraction {cp['contact_fraction']:.4f}, "
+          f"{cp['contact_losses']} losses, longest gap {1e3 * cp['longest_gap_s']:.0f} ms, normal force "
+          f"{cp['normal_force_mean_N']:.2f} N (min {cp['normal_force_min_N']:.2f}, max {cp['normal_force_max_N']:.2f}); "
+          f"TCP along-axis error {diagnostic['tcp_error_along_axis_mm']['mean']:.3f} mm of {1e3 * PRESS_DEPTH:g} mm "
+          f"pressed")
+    fc = [r["contact"] for r in runs if r["config"] == "full"][0]
+    print(f"  full contact from grinding start (1 ms): fraction {fc['contact_fraction']:.4f}, "
+          f"{fc['contact_losses']} losses, normal force {fc['normal_force_mean_N']:.2f} N "
+          f"(min {fc['normal_force_min_N']:.2f}, max {fc['normal_force_max_N']:.2f})")
+
+    result = {
+        "benchmark": "simulation_speed", "quick": args.quick,
+        "config": {"scenario": "Scenario() (chamfer, pen, 1 ms hydroelastic_with_fallback + lagged, control period "
+                               f"{scenario.control_period} s)", "repeats": repeats,
+                   "plant_time_step_s": dt, "planned_duration_s": planned,
+                   "baseline": {"controller": "InverseDynamicsController (C++)", "kp": args.kp,
+                                "kd": 2.0 * np.sqrt(args.kp), "ki": 0.0, "press_depth_m": PRESS_DEPTH,
+                                "trajectory": "PiecewisePolynomial.CubicShapePreserving", "ik_poses": path["poses"],
+                                "ik_dt_s": TRAJ_DT, "ik_s": ik_s,
+                                "ik_poses_with_3x_tolerance": path["relaxed_poses"], "trajectory_start_s": float(path["t"][0]),
+                                "trajectory_end_s": traj_end,
+                                "continuous_states": int(diag_b["diagram"].num_continuous_states()),
+                                "probe_period_s": PROBE_PERIOD},
+                   "full_continuous_states": int(gd0.diagram.num_continuous_states()),
+                   "skill_fit_s": fit_s},
+        "load_average": load,
+        "summary": summary,
+        "ratios": ratios,
+        "targets": {"full_rtf_ge_2": {"rtf": by["full"]["rtf"], "met": by["full"]["rtf"] >= RTF_TARGET}},
+        "baseline_diagnostic": diagnostic,
+        "runs": runs,
+        "notes": [
+            "Interleaved rounds (full, baseline, no_contact) in one process after an untimed warm-up; medians. "
+            "Ratios of per-step cost are taken within each round, then the median.",
+            "Wall = Simulator.AdvanceTo only (simulate()'s own timer for the full diagram; the sum of the timed "
+            "AdvanceTo chunks for the baselines, whose 0.1 s contact probes on a context clone are not timed).",
+            "InverseDynamicsController contains a PidController whose integral (7 continuous states) exists even "
+            "with ki = 0, so the baseline is integrated by the default RK3 between the plant's 1 ms discrete "
+            "updates (see integrator_steps/derivative_evaluations); the full diagram has no continuous state.",
+            "Library issue met here: geodmp_drake.station.solve_tcp_path_ik(make_station_plant('pen').plant, tcp, "
+            "ex.position[:12], ex.quaternion[:12], gd.q0) with ex = skill.execute(0.02, dt=0.02) raises at pose 8 "
+            "although SNOPT reports success (orientation error 1.04 mrad vs 1 mrad tolerance; _verify_ik allows "
+            "1 %), so this benchmark re-solves such poses with 3x tolerances (ik_poses_with_3x_tolerance).",
+            "Contact of the baselines: 'contact' in runs/summary = fraction of 0.1 s probes from the end of the "
+            "full diagram's approach; baseline_diagnostic = every 1 ms step (ToolContactForce + VectorLogSink).",
+        ],
+        "environment": C.environment(),
+    }
+    C.write_json(out / "simulation_speed.json", result)
+    print(f"  wrote {out / 'simulation_speed.json'} ({clock():.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,56 @@
+"""Smoke test of the benchmarks: ``--quick`` runs into a temporary folder and the JSON has the expected keys."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+RLASA = Path("/work/shared/data/r_lasa_uq")
+
+
+def _run(script: str, out: Path, *extra: str) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(ROOT / "bench" / script), "--quick", "--out", str(out), *extra],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, f"{script} failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-4000:]}"
+    return proc
+
+
+def test_orientation_accuracy_quick(tmp_path):
+    proc = _run("orientation_accuracy.py", tmp_path)
+    data = json.loads((tmp_path / "orientation_accuracy.json").read_text())
+    for key in ("config", "notes", "results", "reduction_at_n30", "residual_before_blend", "reference_floor",
+                "targets", "plots", "environment"):
+        assert key in data, key
+    methods = {r["method"] for r in data["results"]}
+    assert methods == {"geo", "quat", "riemannian"}
+    assert {r["timing"] for r in data["results"]} == {"demo", "feed"}
+    for r in data["results"]:
+        for k in ("max_deg", "rms_deg", "max_gt_deg", "final_goal_deg", "path_deviation_max_mm"):
+            assert isinstance(r[k], float) and r[k] >= 0.0, (k, r)
+    red = data["reduction_at_n30"]["100Hz"]["feed"]
+    assert {"vs_quat_pct", "vs_riemannian_pct", "met"} <= set(red)
+    for name in data["plots"]:
+        assert (tmp_path / name).stat().st_size > 10_000
+    assert "Orientation error" in proc.stdout
+
+
+@pytest.mark.skipif(not any(RLASA.glob("*_UQ.mat")), reason="R-LASA data not available")
+def test_rlasa_quick(tmp_path):
+    pytest.importorskip("movement_primitives")
+    _run("rlasa.py", tmp_path, "--jobs", "1")
+    data = json.loads((tmp_path / "rlasa.json").read_text())
+    for key in ("config", "notes", "summary", "targets", "shapes", "rows", "environment"):
+        assert key in data, key
+    assert {s["method"] for s in data["summary"]} == {"geo", "quat", "riemannian", "cartesian"}
+    assert {"geo_mean_error_le_cartesian", "geo_final_within_0.1deg"} <= set(data["targets"])
+    row = next(r for r in data["rows"] if r["method"] == "geo" and r["timing"] == "demo")
+    for k in ("pos_mean_deg", "pos_max_deg", "chart_mean_deg", "time_mean_deg", "final_deg", "residual_deg"):
+        assert isinstance(row[k], float), k
+    assert len(data["shapes"]) >= 1
