@@ -7,7 +7,7 @@ Data: every ``*_UQ.mat`` in /work/shared/data/r_lasa_uq (30 shapes x 4 demonstra
 ``Demonstration(t = arange(1000) * dt, position = tsPos, quaternion = quat, force = 0)``.
 
 Methods (N basis functions each):
-* ``geo``: GrindingSkill(N) -- AL-DMP position + Geo-DMP orientation on the shared phase;
+* ``geo``: GrindingSkill(N, smoothing=0) -- AL-DMP position + Geo-DMP orientation on the shared phase;
 * ``quat``, ``riemannian``: the library's time-based baselines, fitted to the smoothed demo, combined with the
   AL-DMP position as ``geodmp_drake.cli.reproduce`` does;
 * ``cartesian``: movement_primitives' ``CartesianDMP(execution_time=T, dt=1 ms, n_weights_per_dim=N)``,
@@ -34,6 +34,11 @@ path, in R-LASA's units (rad of log map; x2 is roughly the orientation it implie
 path (in index) within 1 % of the path's extent -- where a nearest-point projection could pick the wrong branch.
 """
 from __future__ import annotations
+
+# R-LASA is noise-free (smoothed by its authors); the skill's default 50 ms low-pass, meant for noisy sensor
+# recordings, would round the ends of demonstrations that still turn at 20-40 deg/s in their last 50 ms and move
+# the learned goal by up to 1.4 deg.  Every method (the baselines see skill.config.smoothing too) gets the raw data.
+SMOOTHING = 0.0
 
 import os
 import sys
@@ -121,7 +126,7 @@ def errors(ref: PathReference, sm: Demonstration, t, p, q, same_time: bool, own_
 
 
 def evaluate_demo(demo: Demonstration, n_basis: int) -> list[dict]:
-    skill = GrindingSkill(n_basis).fit(demo)
+    skill = GrindingSkill(n_basis, smoothing=SMOOTHING).fit(demo)
     sm = smooth(demo, skill.config.smoothing)
     ref = PathReference(skill.samples.position, skill.samples.quaternion)
     feed = skill.samples.arc_length / sm.duration
@@ -179,7 +184,7 @@ def evaluate_file(path: Path, basis, quick: bool):
         demos = demos[:1]
     rows, cross, far, shift = [], [], [], []
     for j, demo in enumerate(demos):
-        sk = GrindingSkill(30).fit(demo)
+        sk = GrindingSkill(30, smoothing=SMOOTHING).fit(demo)
         cross.append(crossing_fraction(sk.samples.position))
         far.append(far_distance(sk.samples.position))
         sm = smooth(demo, sk.config.smoothing)
@@ -217,11 +222,17 @@ def summarize(rows: list[dict]) -> list[dict]:
 
 
 def main(argv=None) -> int:
+    global SMOOTHING
     ap = C.parser(__doc__.split("\n\n")[0])
     ap.add_argument("--data", default=str(DATA))
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="worker processes (accuracy only, no timing is measured here; default 2)")
+    ap.add_argument("--smoothing", type=float, default=0.0,
+                    help="the skill's smoothing time constant [s], which every method's input shares (default 0: "
+                         "R-LASA is noise-free); a non-zero value writes rlasa_smoothing<S>.json")
     args = ap.parse_args(argv)
+    SMOOTHING = float(args.smoothing)  # read by the worker processes (forked after this point)
+    name = "rlasa.json" if SMOOTHING == 0.0 else f"rlasa_smoothing{SMOOTHING:g}.json"
     C.seed_everything()
     clock = C.Stopwatch()
     out = Path(args.out)
@@ -277,7 +288,7 @@ def main(argv=None) -> int:
         "config": {"data": str(args.data), "files": [f.name for f in files], "n_basis": list(basis), "dt_s": DT,
                    "feed_rate": "demo arc length / demo duration (per demo)",
                    "max_angular_rate_rad_s": MAX_ANGULAR_RATE, "max_acceleration": MAX_ACCELERATION,
-                   "skill": "GrindingSkill(N) defaults (smoothing 0.05 s, converge 0.1, length_scale 0.1)",
+                   "skill": f"GrindingSkill(N, smoothing={SMOOTHING}) (converge 0.1, length_scale 0.1)",
                    "cartesian_dmp": "movement_primitives.dmp.CartesianDMP(execution_time=T, dt=0.001, "
                                     "n_weights_per_dim=N).imitate(t, [pos, quat]); open_loop() (defaults: "
                                     "Cython RK4 position step, Cython Euler quaternion step)"},
@@ -304,7 +315,7 @@ def main(argv=None) -> int:
         "runtime_s": None,
     }
     result["runtime_s"] = clock()
-    C.write_json(out / "rlasa.json", result)
+    C.write_json(out / name, result)
 
     cols = [("n_basis", "N", "d"), ("timing", "timing", "s"), ("method", "method", "s"), ("demos", "demos", "d"),
             ("pos_mean_deg_avg", "pos mean", ".4f"), ("pos_max_deg_avg", "pos max(avg)", ".3f"),
@@ -340,7 +351,7 @@ def main(argv=None) -> int:
           f"over their last 50 ms)")
     if result["environment"].get("library_changed_during_run"):
         print("WARNING: geodmp_drake changed on disk while this benchmark ran; rerun for consistent numbers")
-    print(f"\nwrote {out / 'rlasa.json'}  ({result['runtime_s']:.1f} s)")
+    print(f"\nwrote {out / name}  ({result['runtime_s']:.1f} s)")
     return 0
 
 

@@ -2,7 +2,7 @@
 
     PYTHONPATH=. python bench/simulation_speed.py [--out DIR] [--quick] [--repeats R] [--kp KP]
 
-Measured in one process, interleaved (full, baseline, no-contact, full, baseline, no-contact, ...), after an untimed
+Measured in one process, interleaved (full, baseline, baseline_10N, no_contact, full, ...), after an untimed
 warm-up round; medians are reported.  The machine has 2 cores and is shared, so the load average is recorded before
 every run (``os.getloadavg()``) and the ratios (same process, same round) matter more than the absolute times.
 
@@ -14,17 +14,21 @@ every run (``os.getloadavg()``) and the ratios (same process, same round) matter
   ``InverseDynamicsController`` (controller plant ``make_station_plant("pen", "none")``: 7 dofs, tool welded;
   kp = ``--kp`` (default 200), kd = 2 sqrt(kp), ki = 0) tracking a precomputed joint trajectory: the skill's
   execution at the scenario feed rate (``skill.execute(feed_rate, dt=0.02)``) with the TCP pushed 0.5 mm along the
-  tool axis (TCP z) into the work, IK along it (``solve_tcp_path_ik``, warm-started from ``gd.q0``), a
+  tool axis (TCP z) into the work, IK along it (``solve_tcp_path_ik``, warm-started from ``gd.q0``; poses its
+  check refuses are re-solved with 3x tolerances, see the JSON notes), a
   ``PiecewisePolynomial.CubicShapePreserving`` of q(t) shifted by the full diagram's approach time
   (``gd.grinding_start``: the baseline holds the pressed start posture while the full diagram approaches) into a
   ``TrajectorySource(output_derivative_order=1)`` -> desired state (q, qdot).  The plant starts at the first IK
   posture; it is simulated for exactly the simulated span of the full run of the same round.  Contact is probed
   every 0.1 s on a clone of the context, outside the timed region (only the ``AdvanceTo`` calls are timed).
+* ``baseline_10N``: the same, pressed 3.5 mm instead (ramped up from 0.5 mm during the hold), which gives a normal
+  force near the full diagram's 10 N setpoint (0.5 mm gives < 1 N: the controller's Cartesian stiffness is only kp
+  times the arm's effective mass), to compare contact cost at a similar contact patch.
 * ``no_contact``: the baseline with the workpiece removed (same trajectory, nothing to touch): separates the cost of
   hydroelastic contact from the cost of plant + controller.
-* ``baseline_contact_log`` (untimed diagnostic, run once): the baseline plus the library's ``ToolContactForce`` and
-  a 1 kHz ``VectorLogSink`` of its summary (what the full diagram logs), to see whether the pen stays in contact on
-  every step or bounces.
+* ``baseline_diagnostics`` (untimed, once each, after the timed rounds): the two pressing baselines plus the
+  library's ``ToolContactForce`` and a 1 kHz ``VectorLogSink`` of its summary (what the full diagram logs), to see
+  whether the pen stays in contact on every step or bounces, and how far the TCP lags the commanded pressed path.
 
 Per-step cost = wall / (simulated / plant time step) in us per 1 ms plant step.
 """
@@ -54,10 +58,15 @@ from geodmp_drake.station import add_grinding_station, make_station_plant, solve
 from geodmp_drake.systems.contact_force import ToolContactForce, tool_force_from_contact_results  # noqa: E402
 
 PRESS_DEPTH = 5e-4  # [m] the commanded TCP path is pushed this far along the tool axis into the work
+MATCHED_DEPTH = 3.5e-3  # [m] "baseline_10N": pressed this far (ramped up from PRESS_DEPTH during the hold) -> ~10 N
 TRAJ_DT = 0.02  # [s] sampling of the skill's execution for the baseline's IK
+HOLD_DT = 0.1  # [s] sampling of the (ramped) hold before the path
 PROBE_PERIOD = 0.1  # [s] contact probes of the timed baseline runs
 QUICK_DURATION = 4.0  # [s] simulated in --quick
 RTF_TARGET = 2.0
+# name -> (press depth [m], workpiece); every one tracks the same skill execution with the same controller
+BASELINES = {"baseline": (PRESS_DEPTH, "chamfer"), "baseline_10N": (MATCHED_DEPTH, "chamfer"),
+             "no_contact": (PRESS_DEPTH, "none")}
 
 
 def loadavg() -> list[float]:
@@ -72,22 +81,35 @@ def tool_axes(q: np.ndarray) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------------ baseline
 
-def pressed_joint_trajectory(scenario: Scenario, skill, q_seed, t_offset: float, t_end: float):
-    """(PiecewisePolynomial q(t), IK time, K poses, TCP path) of the skill's execution pressed PRESS_DEPTH into the
-    work, starting at ``t_offset``; only the part up to ``t_end`` (simulation time) is solved."""
+def pressed_joint_trajectory(scenario: Scenario, skill, q_seed, t_offset: float, t_end: float, depth: float):
+    """(PiecewisePolynomial q(t), IK time, path info) of the skill's execution pushed ``depth`` along the tool axis
+    into the work, starting at ``t_offset`` (holding the start pose before); only the part up to ``t_end``
+    (simulation time) is solved.  A depth beyond PRESS_DEPTH is reached by a smooth ramp during the hold (from
+    0.2 s to ``t_offset`` - 0.2 s), so that the plant does not start deep inside the workpiece."""
     ex = skill.execute(feed_rate=scenario.feed_rate, dt=TRAJ_DT, max_angular_rate=scenario.max_angular_rate,
                        max_acceleration=scenario.max_acceleration)
     keep = ex.t + t_offset <= t_end + TRAJ_DT + 1e-9
     keep[:2] = True
     t = ex.t[keep] + t_offset
-    p = ex.position[keep] + PRESS_DEPTH * tool_axes(ex.quaternion[keep])
+    quats = ex.quaternion[keep]
+    d = np.full(len(t), depth)
+    if depth > PRESS_DEPTH:
+        th = np.arange(0.0, t_offset - 1e-9, HOLD_DT)
+        a = np.clip((th - 0.2) / max(t_offset - 0.4, 1e-9), 0.0, 1.0)
+        t = np.concatenate([th, t])
+        quats = np.vstack([np.repeat(quats[:1], len(th), axis=0), quats])
+        d = np.concatenate([PRESS_DEPTH + (depth - PRESS_DEPTH) * 0.5 * (1.0 - np.cos(np.pi * a)), d])
+        p0 = np.vstack([np.repeat(ex.position[:1], len(th), axis=0), ex.position[keep]])
+    else:
+        p0 = ex.position[keep]
+    p = p0 + d[:, None] * tool_axes(quats)
     st = make_station_plant("pen", "none")
     t0 = time.perf_counter()
-    q, relaxed = path_ik(st, p, ex.quaternion[keep], q_seed)
+    q, relaxed = path_ik(st, p, quats, q_seed)
     ik_s = time.perf_counter() - t0
     traj = PiecewisePolynomial.CubicShapePreserving(t, q.T, zero_end_point_derivatives=True)
     return traj, ik_s, {"poses": int(len(t)), "execution_duration_s": float(ex.t[-1]), "t": t, "q": q,
-                        "p": p, "quaternion": ex.quaternion[keep], "relaxed_poses": relaxed}
+                        "p": p, "quaternion": quats, "relaxed_poses": relaxed, "depth": depth}
 
 
 def path_ik(st, p, quats, q_seed, max_joint_step: float = 0.25):
@@ -205,6 +227,44 @@ def contact_stats(t: np.ndarray, in_contact: np.ndarray, normal: np.ndarray, t0:
             "normal_force_max_N": float(np.max(f)), "normal_force_std_N": float(np.std(f))}
 
 
+def diagnostic_run(scenario, traj, path, kp: float, workpiece: str, span: float, t_path: tuple) -> dict:
+    """Untimed: the baseline with a per-step contact log (ToolContactForce + VectorLogSink) and a state log."""
+    b = build_baseline(scenario, traj, path["q"][0], kp, workpiece=workpiece, contact_log=True)
+    t0 = time.perf_counter()
+    r = run_baseline(b, span, probe=False)
+    wall = time.perf_counter() - t0
+    lc = b["loggers"]["contact"].FindLog(r["ctx"])
+    tc, dc = lc.sample_times(), lc.data().T
+    ls = b["loggers"]["state"].FindLog(r["ctx"])
+    ts, xs = ls.sample_times(), ls.data().T
+    q_des = np.array([traj.value(t).ravel() for t in ts])
+    st = b["ctrl_station"]
+    fk_ctx = st.plant.CreateDefaultContext()
+    p_meas = []
+    for q in xs[:, :7]:
+        st.plant.SetPositions(fk_ctx, q)
+        p_meas.append(st.tcp_frame.CalcPoseInWorld(fk_ctx).translation())
+    p_meas = np.array(p_meas)
+    p_des = C.sample_vectors(path["t"], path["p"], ts)
+    axes_des = tool_axes(C.sample_quaternions(path["t"], path["quaternion"], ts))
+    e = p_des - p_meas
+    e_axis = np.einsum("ij,ij->i", e, axes_des)  # > 0: the TCP stays short of the commanded (pressed) point
+    e_side = np.linalg.norm(e - axes_des * e_axis[:, None], axis=1)
+    w = (ts >= t_path[0]) & (ts <= t_path[1])
+    return {
+        "press_depth_mm": 1e3 * path["depth"], "workpiece": workpiece, "span_s": r["simulated_s"], "wall_s": wall,
+        "rtf_with_python_contact_logger": r["simulated_s"] / wall,
+        "contact_whole_run_after_first_step": contact_stats(tc, dc[:, 4], dc[:, 0], 1e-3, r["simulated_s"]),
+        "contact_during_path": contact_stats(tc, dc[:, 4], dc[:, 0], *t_path),
+        "joint_tracking_error_max_rad": float(np.abs(xs[w, :7] - q_des[w]).max()),
+        "tcp_short_of_command_along_axis_mm": {"mean": 1e3 * float(e_axis[w].mean()),
+                                               "min": 1e3 * float(e_axis[w].min()),
+                                               "max": 1e3 * float(e_axis[w].max())},
+        "tcp_error_sideways_max_mm": 1e3 * float(e_side[w].max()),
+        "integrator_steps": r["integrator_steps"], "derivative_evaluations": r["derivative_evaluations"],
+    }
+
+
 # ------------------------------------------------------------------------------------------------------ main
 
 def main(argv=None) -> int:
@@ -227,19 +287,17 @@ def main(argv=None) -> int:
     gd0 = build_grinding_diagram(scenario, skill)
     planned = planned_duration(gd0)
     horizon = QUICK_DURATION if args.quick else planned * 1.5 + scenario.settle_time  # IK covers any extension
-    traj, ik_s, path = pressed_joint_trajectory(scenario, skill, gd0.q0, gd0.grinding_start, horizon)
-    q_start = path["q"][0]
-    traj_end = float(path["t"][-1])
+    trajs = {}
+    for depth in sorted({d for d, _ in BASELINES.values()}):
+        trajs[depth] = pressed_joint_trajectory(scenario, skill, gd0.q0, gd0.grinding_start, horizon, depth)
+    path0 = trajs[PRESS_DEPTH][2]
 
-    # untimed warm-up round (imports, first-call caches), and the dense contact diagnostic of the baseline
+    # untimed warm-up round (imports, first-call caches)
     simulate(gd0, 0.3)
-    run_baseline(build_baseline(scenario, traj, q_start, args.kp, workpiece="none"), 0.3, probe=False)
-    diag_b = build_baseline(scenario, traj, q_start, args.kp, contact_log=True)
-    diag_span = QUICK_DURATION if args.quick else planned
-    t0 = time.perf_counter()
-    diag = run_baseline(diag_b, diag_span, probe=False)
-    diag_wall = time.perf_counter() - t0
-    print(f"  setup + diagnostic done ({clock():.0f} s)", flush=True)
+    for depth, wp in BASELINES.values():
+        traj, _, path = trajs[depth]
+        run_baseline(build_baseline(scenario, traj, path["q"][0], args.kp, workpiece=wp), 0.3, probe=False)
+    print(f"  setup done ({clock():.0f} s)", flush=True)
 
     runs = []
     for rnd in range(repeats):
@@ -257,125 +315,107 @@ def main(argv=None) -> int:
             m = grinding_metrics(res, gd)
             full["contact_fraction_grinding"] = m["contact_fraction"]
             full["path_completed"] = m["path_completed"]
+            full["force_rms_error_N"] = m["force_rms_error_N"]
         except ValueError:
             full["contact_fraction_grinding"] = None
         lc = res.logs["contact"]
         full["contact"] = contact_stats(res.logs["t_contact"], lc[:, 4], lc[:, 0], gd.grinding_start, span)
         runs.append(full)
         del res, gd
-        # C++-only baseline, with and without the workpiece, over the same simulated span
-        for name, wp in (("baseline", "chamfer"), ("no_contact", "none")):
+        # C++-only baselines over the same simulated span
+        for name, (depth, wp) in BASELINES.items():
+            traj, _, path = trajs[depth]
             la = loadavg()
             t0 = time.perf_counter()
-            b = build_baseline(scenario, traj, q_start, args.kp, workpiece=wp)
+            b = build_baseline(scenario, traj, path["q"][0], args.kp, workpiece=wp)
             build_s = time.perf_counter() - t0
             r = run_baseline(b, span, probe=True)
             pr = r.pop("probes")
             r.pop("ctx")
-            row = {"round": rnd, "config": name, "load_avg": la, "build_s": build_s, **r}
+            row = {"round": rnd, "config": name, "load_avg": la, "build_s": build_s, "press_depth_mm": 1e3 * depth,
+                   "workpiece": wp, **r}
             row["contact"] = contact_stats(pr[:, 0], (pr[:, 1] > 0).astype(float), pr[:, 2], gd0.grinding_start,
                                            span)
             runs.append(row)
         print(f"  round {rnd + 1}/{repeats} done ({clock():.0f} s, load {loadavg()})", flush=True)
-    load["end"] = loadavg()
+    load["end_of_timed_rounds"] = loadavg()
 
     for r in runs:
-        steps = r["simulated_s"] / dt
         r["rtf"] = r["simulated_s"] / r["wall_s"]
-        r["us_per_step"] = 1e6 * r["wall_s"] / steps
+        r["us_per_step"] = 1e6 * r["wall_s"] / (r["simulated_s"] / dt)
 
     def med(config, key):
         vals = [r[key] for r in runs if r["config"] == config and r.get(key) is not None]
         return float(np.median(vals)) if vals else None
 
+    configs = ["full", *BASELINES]
     summary = []
-    for config in ("full", "baseline", "no_contact"):
+    for config in configs:
         rs = [r for r in runs if r["config"] == config]
+        cs = [r["contact"] for r in rs]
         summary.append({"config": config, "repeats": len(rs), "simulated_s": med(config, "simulated_s"),
                         "build_s": med(config, "build_s"), "wall_s": med(config, "wall_s"),
                         "rtf": med(config, "rtf"), "rtf_min": min(r["rtf"] for r in rs),
                         "rtf_max": max(r["rtf"] for r in rs), "us_per_step": med(config, "us_per_step"),
-                        "contact_fraction": float(np.median([r["contact"].get("contact_fraction", np.nan)
-                                                             for r in rs]))})
+                        "contact_fraction": float(np.median([c["contact_fraction"] for c in cs])),
+                        "normal_force_mean_N": float(np.median([c["normal_force_mean_N"] for c in cs]))})
     by = {s["config"]: s for s in summary}
-    # per-round ratios (same round = closest in time), then their median
     rounds = sorted({r["round"] for r in runs})
 
-    def per_round(a, b_):
-        out_ = []
+    def per_round(a, b_):  # ratios within a round (closest in time), then their median
+        vals = []
         for k in rounds:
             ra = next(r for r in runs if r["round"] == k and r["config"] == a)
             rb = next(r for r in runs if r["round"] == k and r["config"] == b_)
-            out_.append(ra["us_per_step"] / rb["us_per_step"])
-        return out_
+            vals.append(ra["us_per_step"] / rb["us_per_step"])
+        return {"median": float(np.median(vals)), "rounds": vals}
 
-    ratio_full_base = per_round("full", "baseline")
-    ratio_base_free = per_round("baseline", "no_contact")
     ratios = {
-        "full_over_baseline_per_step": float(np.median(ratio_full_base)),
-        "full_over_baseline_per_step_rounds": ratio_full_base,
-        "baseline_over_no_contact_per_step": float(np.median(ratio_base_free)),
-        "baseline_over_no_contact_per_step_rounds": ratio_base_free,
-        "contact_cost_us_per_step": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
-        "python_stack_cost_us_per_step": by["full"]["us_per_step"] - by["baseline"]["us_per_step"],
+        "full_over_baseline_per_step": per_round("full", "baseline"),
+        "full_over_baseline_10N_per_step": per_round("full", "baseline_10N"),
+        "baseline_over_no_contact_per_step": per_round("baseline", "no_contact"),
+        "contact_cost_us_per_step": {"0.5mm": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
+                                     "10N": by["baseline_10N"]["us_per_step"] - by["no_contact"]["us_per_step"]},
+        "python_stack_cost_us_per_step": {"vs_baseline": by["full"]["us_per_step"] - by["baseline"]["us_per_step"],
+                                          "vs_baseline_10N": by["full"]["us_per_step"]
+                                          - by["baseline_10N"]["us_per_step"]},
     }
 
-    # dense diagnostic: contact on every 1 ms step, joint and TCP tracking of the baseline
-    lc = diag_b["loggers"]["contact"].FindLog(diag["ctx"])
-    tc, dc = lc.sample_times(), lc.data().T
-    path_end = min(traj_end, diag_span)
-    ls = diag_b["loggers"]["state"].FindLog(diag["ctx"])
-    ts, xs = ls.sample_times(), ls.data().T
-    q_des = np.array([traj.value(t).ravel() for t in ts])
-    st = diag_b["ctrl_station"]
-    fk_ctx = st.plant.CreateDefaultContext()
-    p_meas = []
-    for q in xs[:, :7]:
-        st.plant.SetPositions(fk_ctx, q)
-        p_meas.append(st.tcp_frame.CalcPoseInWorld(fk_ctx).translation())
-    p_meas = np.array(p_meas)
-    p_des = C.sample_vectors(path["t"], path["p"], ts)
-    axes_des = tool_axes(C.sample_quaternions(path["t"], path["quaternion"], ts))
-    e = p_des - p_meas
-    e_axis = np.einsum("ij,ij->i", e, axes_des)  # > 0: the TCP stays short of the commanded (pressed) point
-    e_side = np.linalg.norm(e - axes_des * e_axis[:, None], axis=1)
-    wpath = ts <= path_end
-    diagnostic = {
-        "span_s": diag["simulated_s"], "wall_s": diag_wall,
-        "rtf_with_python_contact_logger": diag["simulated_s"] / diag_wall,
-        "contact_whole_run": contact_stats(tc, dc[:, 4], dc[:, 0], 0.0, diag["simulated_s"]),
-        "contact_during_path": contact_stats(tc, dc[:, 4], dc[:, 0], gd0.grinding_start, path_end),
-        "first_0.2s_normal_force_max_N": float(dc[tc <= 0.2, 0].max()),
-        "joint_tracking_error_max_rad": float(np.abs(xs[wpath, :7] - q_des[wpath]).max()),
-        "tcp_error_along_axis_mm": {"mean": 1e3 * float(e_axis[wpath].mean()), "min": 1e3 * float(e_axis[wpath].min()),
-                                    "max": 1e3 * float(e_axis[wpath].max())},
-        "tcp_error_sideways_max_mm": 1e3 * float(e_side[wpath].max()),
-        "integrator_steps": diag["integrator_steps"], "derivative_evaluations": diag["derivative_evaluations"],
-    }
+    # untimed per-step contact diagnostics of the two pressing baselines, over the full runs' span
+    span = by["full"]["simulated_s"]
+    t_path = (gd0.grinding_start, min(gd0.grinding_start + path0["execution_duration_s"], span))
+    diagnostics = {name: diagnostic_run(scenario, trajs[depth][0], trajs[depth][2], args.kp, wp, span, t_path)
+                   for name, (depth, wp) in BASELINES.items() if wp != "none"}
+    load["end"] = loadavg()
 
     cols = [("config", "config", ""), ("repeats", "n", "d"), ("simulated_s", "sim [s]", ".2f"),
             ("build_s", "build [s]", ".3f"), ("wall_s", "wall [s]", ".2f"), ("rtf", "RTF", ".2f"),
             ("rtf_min", "RTF min", ".2f"), ("rtf_max", "RTF max", ".2f"), ("us_per_step", "us/step", ".1f"),
-            ("contact_fraction", "contact", ".3f")]
-    print(f"\nSimulation speed (medians of {repeats} interleaved rounds; plant step {1e3 * dt:g} ms; "
-          f"load average {load['start']} at start, {load['end']} at end)")
+            ("contact_fraction", "contact", ".3f"), ("normal_force_mean_N", "F_n [N]", ".2f")]
+    print(f"\nSimulation speed (medians of {repeats} interleaved rounds; plant step {1e3 * dt:g} ms; load average "
+          f"{load['start']} at start, {load['end_of_timed_rounds']} after the timed rounds)")
     print(C.table(summary, cols))
-    print(f"  full / baseline per-step cost: {ratios['full_over_baseline_per_step']:.2f}x "
-          f"(rounds {[round(v, 2) for v in ratio_full_base]}); baseline / no-contact: "
-          f"{ratios['baseline_over_no_contact_per_step']:.2f}x; contact costs {ratios['contact_cost_us_per_step']:.1f} "
-          f"us/step, the Python stack {ratios['python_stack_cost_us_per_step']:.1f} us/step")
+    rf = ratios["full_over_baseline_per_step"]
+    print(f"  full / baseline per-step cost: {rf['median']:.2f}x (rounds {[round(v, 2) for v in rf['rounds']]}); "
+          f"full / baseline_10N: {ratios['full_over_baseline_10N_per_step']['median']:.2f}x; "
+          f"baseline / no_contact: {ratios['baseline_over_no_contact_per_step']['median']:.2f}x")
+    print(f"  contact costs {ratios['contact_cost_us_per_step']['0.5mm']:.1f} us/step (0.5 mm) / "
+          f"{ratios['contact_cost_us_per_step']['10N']:.1f} us/step (10 N); the Python stack "
+          f"{ratios['python_stack_cost_us_per_step']['vs_baseline']:.1f} / "
+          f"{ratios['python_stack_cost_us_per_step']['vs_baseline_10N']:.1f} us/step")
     print(f"  full RTF {by['full']['rtf']:.2f} (target >= {RTF_TARGET:g}: "
           f"{'met' if by['full']['rtf'] >= RTF_TARGET else 'NOT met'}); build {by['full']['build_s']:.2f} s "
-          f"(skill fit {fit_s:.3f} s, baseline IK of {path['poses']} poses {ik_s:.1f} s)")
-    cp = diagnostic["contact_during_path"]
-    print(f"  baseline contact on every 1 ms step along the path: fraction {cp['contact_fraction']:.4f}, "
-          f"{cp['contact_losses']} losses, longest gap {1e3 * cp['longest_gap_s']:.0f} ms, normal force "
-          f"{cp['normal_force_mean_N']:.2f} N (min {cp['normal_force_min_N']:.2f}, max {cp['normal_force_max_N']:.2f}); "
-          f"TCP along-axis error {diagnostic['tcp_error_along_axis_mm']['mean']:.3f} mm of {1e3 * PRESS_DEPTH:g} mm "
-          f"pressed")
+          f"(skill fit {fit_s:.3f} s, baseline IK of {path0['poses']} poses {trajs[PRESS_DEPTH][1]:.1f} s)")
+    for name, dg in diagnostics.items():
+        cp = dg["contact_during_path"]
+        print(f"  {name} on every 1 ms step along the path: contact {cp['contact_fraction']:.4f}, "
+              f"{cp['contact_losses']} losses, longest gap {1e3 * cp['longest_gap_s']:.0f} ms, F_n "
+              f"{cp['normal_force_mean_N']:.2f} N (min {cp['normal_force_min_N']:.3f}, max "
+              f"{cp['normal_force_max_N']:.2f}); TCP short of the command by "
+              f"{dg['tcp_short_of_command_along_axis_mm']['mean']:.2f} mm of {dg['press_depth_mm']:g} mm")
     fc = [r["contact"] for r in runs if r["config"] == "full"][0]
-    print(f"  full contact from grinding start (1 ms): fraction {fc['contact_fraction']:.4f}, "
-          f"{fc['contact_losses']} losses, normal force {fc['normal_force_mean_N']:.2f} N "
+    print(f"  full from grinding start, every 1 ms: contact {fc['contact_fraction']:.4f}, "
+          f"{fc['contact_losses']} losses, F_n {fc['normal_force_mean_N']:.2f} N "
           f"(min {fc['normal_force_min_N']:.2f}, max {fc['normal_force_max_N']:.2f})")
 
     result = {
@@ -384,35 +424,43 @@ def main(argv=None) -> int:
                                f"{scenario.control_period} s)", "repeats": repeats,
                    "plant_time_step_s": dt, "planned_duration_s": planned,
                    "baseline": {"controller": "InverseDynamicsController (C++)", "kp": args.kp,
-                                "kd": 2.0 * np.sqrt(args.kp), "ki": 0.0, "press_depth_m": PRESS_DEPTH,
-                                "trajectory": "PiecewisePolynomial.CubicShapePreserving", "ik_poses": path["poses"],
-                                "ik_dt_s": TRAJ_DT, "ik_s": ik_s,
-                                "ik_poses_with_3x_tolerance": path["relaxed_poses"], "trajectory_start_s": float(path["t"][0]),
-                                "trajectory_end_s": traj_end,
-                                "continuous_states": int(diag_b["diagram"].num_continuous_states()),
-                                "probe_period_s": PROBE_PERIOD},
+                                "kd": 2.0 * np.sqrt(args.kp), "ki": 0.0,
+                                "press_depth_m": {k: d for k, (d, _) in BASELINES.items()},
+                                "trajectory": "PiecewisePolynomial.CubicShapePreserving",
+                                "ik_poses": {f"{1e3 * d:g}mm": tr[2]["poses"] for d, tr in trajs.items()},
+                                "ik_dt_s": TRAJ_DT,
+                                "ik_s": {f"{1e3 * d:g}mm": tr[1] for d, tr in trajs.items()},
+                                "ik_poses_with_3x_tolerance": {f"{1e3 * d:g}mm": tr[2]["relaxed_poses"]
+                                                               for d, tr in trajs.items()},
+                                "path_start_s": gd0.grinding_start, "path_end_s": t_path[1],
+                                "continuous_states": 7, "probe_period_s": PROBE_PERIOD},
                    "full_continuous_states": int(gd0.diagram.num_continuous_states()),
                    "skill_fit_s": fit_s},
         "load_average": load,
         "summary": summary,
         "ratios": ratios,
         "targets": {"full_rtf_ge_2": {"rtf": by["full"]["rtf"], "met": by["full"]["rtf"] >= RTF_TARGET}},
-        "baseline_diagnostic": diagnostic,
+        "baseline_diagnostics": diagnostics,
         "runs": runs,
         "notes": [
-            "Interleaved rounds (full, baseline, no_contact) in one process after an untimed warm-up; medians. "
-            "Ratios of per-step cost are taken within each round, then the median.",
+            "Interleaved rounds (full, baseline, baseline_10N, no_contact) in one process after an untimed warm-up; "
+            "medians. Ratios of per-step cost are taken within each round, then the median.",
             "Wall = Simulator.AdvanceTo only (simulate()'s own timer for the full diagram; the sum of the timed "
             "AdvanceTo chunks for the baselines, whose 0.1 s contact probes on a context clone are not timed).",
+            "baseline: the skill's path pressed 0.5 mm along the tool axis (light contact, < 1 N with kp = 200: "
+            "the IDC's Cartesian stiffness is only kp x the arm's effective mass). baseline_10N: pressed 3.5 mm "
+            "(ramped during the hold) for a normal force near the full diagram's 10 N setpoint, so that contact "
+            "cost is compared at a similar contact patch.",
             "InverseDynamicsController contains a PidController whose integral (7 continuous states) exists even "
-            "with ki = 0, so the baseline is integrated by the default RK3 between the plant's 1 ms discrete "
+            "with ki = 0, so the baselines are integrated by the default RK3 between the plant's 1 ms discrete "
             "updates (see integrator_steps/derivative_evaluations); the full diagram has no continuous state.",
+            "Contact of the baselines: 'contact' in runs/summary = 0.1 s probes from the end of the full diagram's "
+            "approach; baseline_diagnostics = every 1 ms step (ToolContactForce + VectorLogSink, untimed runs). "
+            "The plant's contact-results port is sampled (it reports the last step), so t = 0 shows no contact.",
             "Library issue met here: geodmp_drake.station.solve_tcp_path_ik(make_station_plant('pen').plant, tcp, "
             "ex.position[:12], ex.quaternion[:12], gd.q0) with ex = skill.execute(0.02, dt=0.02) raises at pose 8 "
             "although SNOPT reports success (orientation error 1.04 mrad vs 1 mrad tolerance; _verify_ik allows "
             "1 %), so this benchmark re-solves such poses with 3x tolerances (ik_poses_with_3x_tolerance).",
-            "Contact of the baselines: 'contact' in runs/summary = fraction of 0.1 s probes from the end of the "
-            "full diagram's approach; baseline_diagnostic = every 1 ms step (ToolContactForce + VectorLogSink).",
         ],
         "environment": C.environment(),
     }

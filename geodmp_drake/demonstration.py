@@ -155,7 +155,9 @@ def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
     least-squares line through the samples within four kernel widths of the end (:func:`_smooth_keep_ends`), so an
     end keeps its position *and* its trend: a motion that ends at rest keeps its end point averaged over the
     kernel like every other sample, and one that is still moving at the end is not pulled back along its path
-    (mirror padding moved such an end by about 0.7 x speed x time_constant, e.g. 2 deg on R-LASA's Zshape).
+    (mirror padding moved such an end by about 0.7 x speed x time_constant, e.g. 2 deg on R-LASA's Zshape).  An end
+    that curves within that window still moves (up to 1.4 deg on R-LASA's Sshape, which turns at 21 deg/s in its
+    last 50 ms): smoothing is for noisy recordings; for clean data use ``time_constant = 0``.
     ``time_constant = 0`` returns the input.
     """
     if not np.isfinite(time_constant) or time_constant < 0.0:
@@ -180,8 +182,12 @@ def smooth(demo: Demonstration, time_constant: float = 0.05) -> Demonstration:
     return Demonstration(tt, p, q, f)
 
 
-def _line_end_value(x: np.ndarray, m: int) -> np.ndarray:
-    """Value at index 0 of the least-squares line through ``x[:m]`` (per column)."""
+def _end_value(x: np.ndarray, m: int) -> np.ndarray:
+    """Value at index 0 of the least-squares line through ``x[:m]`` (per column).
+
+    A line, not a higher-order fit: it averages the end sample's noise best (a quadratic fails the 2e-5 m end
+    accuracy on a 1 kHz line with 5e-5 m noise); the price is a bias where the motion curves within the window.
+    """
     k = np.arange(m, dtype=float)
     kc = k - k.mean()
     slope = np.tensordot(kc, x[:m] - x[:m].mean(axis=0), axes=(0, 0)) / float(kc @ kc)
@@ -204,8 +210,8 @@ def _smooth_keep_ends(x: np.ndarray, width: float, fit_ends: bool = False) -> np
     x0, x1 = x[:1], x[-1:]
     if fit_ends:
         m = min(max(int(4.0 * width) + 2, 3), n)
-        x0 = _line_end_value(x, m)[None]
-        x1 = _line_end_value(x[::-1], m)[None]
+        x0 = _end_value(x, m)[None]
+        x1 = _end_value(x[::-1], m)[None]
     head = 2.0 * x0 - x[pad:0:-1]
     tail = 2.0 * x1 - x[-2:-pad - 2:-1]
     xp = np.concatenate([head, x, tail], axis=0)

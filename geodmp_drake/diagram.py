@@ -161,6 +161,7 @@ def build_grinding_diagram(scenario: Scenario, skill: GrindingSkill, *, meshcat:
     for name in ("desired_pose", "desired_velocity", "desired_acceleration", "desired_force"):
         builder.Connect(approach.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(posture.GetOutputPort("nominal_posture"), controller.GetInputPort("nominal_posture"))
+    builder.Connect(al.GetOutputPort("tangent"), controller.GetInputPort("path_tangent"))
     tcp = builder.AddNamedSystem("tcp_pose", TcpPoseSensor(plant, station.tcp_frame))
     builder.Connect(plant.get_body_poses_output_port(), tcp.GetInputPort("body_poses"))
     builder.Connect(tcp.GetOutputPort("tcp_pose"), phase.GetInputPort("tcp_pose"))

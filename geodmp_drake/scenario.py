@@ -136,8 +136,12 @@ class Scenario:
                 raise ValueError(f"{name}: expected 3 finite numbers [m], got {v}")
         if self.q_nominal and len(self.q_nominal) != 7:
             raise ValueError(f"q_nominal: expected 7 joint angles [rad] or an empty list, got {self.q_nominal}")
-        if len(self.push.force) != 3:
-            raise ValueError(f"push.force: expected 3 numbers [N], got {self.push.force}")
+        if len(self.push.force) != 3 or not np.all(np.isfinite(self.push.force)):
+            raise ValueError(f"push.force: expected 3 finite numbers [N], got {self.push.force}")
+        for name in ("start", "duration"):
+            v = getattr(self.push, name)
+            if not np.isfinite(v) or v < 0.0:
+                raise ValueError(f"push.{name}: expected a finite time >= 0 s, got {v}")
         dc.replace(self.gains)  # re-runs ImpedanceGains' own checks on the loaded values
         if self.n_basis < 2:
             raise ValueError(f"n_basis: expected an integer >= 2, got {self.n_basis}")

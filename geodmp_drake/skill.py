@@ -123,18 +123,20 @@ class SkillRollout:
 
     def tracking_error(self, sigma: float, position: np.ndarray, quaternion: np.ndarray,
                        length_scale: float) -> float:
-        """How far a measured tool pose lags or leads the rollout at ``sigma`` along the path [m]:
-        ``sqrt(e_t^2 + (l theta)^2)`` with ``e_t`` the position error along the path tangent and ``theta`` the
-        orientation error.  Sideways and tool-axis errors are the controller's business (a tilted tool pressing
-        on a bevel sits a little sideways of the mid-line); they do not desynchronize the primitives."""
+        """How far a measured tool pose is behind (> 0) or ahead of (< 0) the rollout at ``sigma`` [m].
+
+        Behind: ``sqrt(lag^2 + (l theta)^2)``, with ``lag`` the position error along the path tangent and
+        ``theta`` the orientation error.  Ahead (the tool passed its command along the path by more than that):
+        minus the lead.  Sideways and tool-axis errors are the controller's business (a tilted tool pressing on a
+        bevel sits a little sideways of the mid-line); they do not desynchronize the primitives."""
         s = self.at(sigma)
         tangent = s["dposition"]
         n = float(np.sqrt(tangent @ tangent))
-        e = np.asarray(position, dtype=float) - s["position"]
-        e_t = float(e @ tangent) / n if n > 1e-9 else 0.0
+        e = s["position"] - np.asarray(position, dtype=float)
+        along = float(e @ tangent) / n if n > 1e-9 else 0.0
         d = min(abs(float(np.dot(quaternion, s["quaternion"]))), 1.0)  # |cos(theta / 2)| of unit quaternions
-        theta = 2.0 * math.acos(d)
-        return float(np.sqrt(e_t * e_t + (length_scale * theta) ** 2))
+        behind = math.hypot(max(along, 0.0), length_scale * 2.0 * math.acos(d))
+        return behind if behind >= -along else along
 
     @property
     def translation_rate(self) -> np.ndarray:

@@ -74,7 +74,8 @@ class PhaseIntegrator:
     that.  A disturbed robot thus holds the phase, and with it orientation and force, until position catches up.
     Unlike Ijspeert et al.'s (2013) ``1 / (1 + k e^2)``, which only slows the phase and lets a blocked robot's
     command creep ahead without bound (about 2 mm in 0.5 s at 20 mm/s for a 2 mm scale), this factor reaches zero:
-    the command never leads a blocked tool by more than ``stop_distance``.
+    the command never leads a blocked tool by more than ``stop_distance``.  A tool *ahead* of its command does not
+    speed the phase up (tried: the faster command drives the tool further ahead); it just does not slow it.
     ``stop_distance = inf`` gives a purely time-driven phase (the comparison case).
 
     Parameters
@@ -96,12 +97,16 @@ class PhaseIntegrator:
         self.braking = float(braking)
 
     def step(self, sigma: float, sigma_dot: float, tracking_error: float, dt: float):
-        """One step of ``dt`` seconds: returns ``(sigma, sigma_dot, sigma_ddot)`` after the step."""
+        """One step of ``dt`` seconds: returns ``(sigma, sigma_dot, sigma_ddot)`` after the step.
+
+        ``tracking_error`` > 0: the tool is behind its command by that much; <= 0: it is not behind.
+        """
         target = float(np.interp(sigma, self.sigma, self.profile))
+        a = self.acceleration * dt
         if np.isfinite(self.stop_distance):
             r = tracking_error / self.stop_distance
-            target *= max(0.0, 1.0 - r * r)
-        a = self.acceleration * dt
+            if r > 0.0:
+                target *= max(0.0, 1.0 - r * r)
         new_rate = min(target, sigma_dot + a) if target >= sigma_dot else max(target, sigma_dot - self.braking * a)
         new_sigma = sigma + new_rate * dt
         if new_sigma >= 1.0 - 1e-9:  # the profile reaches 0 at the end; snap the last nanometre

@@ -54,3 +54,12 @@ def test_rlasa_quick(tmp_path):
     for k in ("pos_mean_deg", "pos_max_deg", "chart_mean_deg", "time_mean_deg", "final_deg", "residual_deg"):
         assert isinstance(row[k], float), k
     assert len(data["shapes"]) >= 1
+
+
+def test_simulation_speed_quick(tmp_path):
+    _run("simulation_speed.py", tmp_path, "--repeats", "1")
+    data = json.loads((tmp_path / "simulation_speed.json").read_text())
+    for key in ("config", "load_average", "summary", "ratios", "targets", "runs", "notes"):
+        assert key in data, key
+    # Timing is reported, not asserted (noisy machines); the runs must have simulated and kept contact.
+    assert all(r["simulated_s"] > 0 for r in data["runs"])

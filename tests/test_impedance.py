@@ -108,7 +108,7 @@ def test_controller_ports_and_validation():
     ctrl = CartesianImpedanceController(station.plant, station.tcp_frame, Q_NOMINAL_CHAMFER)
     sizes = {ctrl.get_input_port(i).get_name(): ctrl.get_input_port(i).size() for i in range(ctrl.num_input_ports())}
     assert sizes == {"iiwa_state": 14, "desired_pose": 7, "desired_velocity": 6, "desired_acceleration": 6,
-                     "desired_force": 1, "measured_force": 1, "nominal_posture": 7}
+                     "desired_force": 1, "measured_force": 1, "nominal_posture": 7, "path_tangent": 3}
     assert ctrl.GetOutputPort("iiwa_torque").size() == 7
     with pytest.raises(ValueError, match="q_nominal"):
         CartesianImpedanceController(station.plant, station.tcp_frame, np.zeros(6))

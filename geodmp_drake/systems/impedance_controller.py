@@ -80,6 +80,11 @@ class ImpedanceGains:
         ``friction_feedforward * f_measured`` along the desired tangential velocity (smoothly below 1 mm/s), so
         sliding friction does not make the TCP lag by ``mu f / K_t`` (1.8 mm at 12 N, mu 0.3, 2000 N/m).  The
         models use mu = 0.3; 0 disables it.
+    friction_lag_scale : [m] the friction feed-forward also points along the path tangent (input ``path_tangent``)
+        towards the command when the tool lags it, fully from this lag on.  Without it a tool that static friction
+        holds a little behind a *stopped* command (phase stopping waits for the tool) stays there: the spring
+        alone, K_t x 0.4 mm = 0.8 N, cannot break ~4.5 N of stiction, and the feed-forward along the desired
+        velocity is zero while the command stands still.  A static function of the lag: no integrator to wind up.
     nullspace_stiffness : joint-space posture stiffness in the null space [N m/rad].
     nullspace_damping : joint-space damping in the null space [N m s/rad].
     joint_damping : extra joint damping on all joints [N m s/rad]; it acts on the task too (the TCP lags by
@@ -100,6 +105,7 @@ class ImpedanceGains:
     contact_threshold: float = 0.5
     force_blend: float = 1.0
     friction_feedforward: float = 0.3
+    friction_lag_scale: float = 1.0e-4
     nullspace_stiffness: float = 10.0
     nullspace_damping: float = 2.0
     joint_damping: float = 0.0
@@ -212,7 +218,7 @@ class CartesianImpedanceController(LeafSystem):
         self._world = plant.world_frame()
         self._ports = {name: self.DeclareVectorInputPort(name, size) for name, size in (
             ("iiwa_state", 2 * n), ("desired_pose", 7), ("desired_velocity", 6), ("desired_acceleration", 6),
-            ("desired_force", 1), ("measured_force", 1), ("nominal_posture", n))}
+            ("desired_force", 1), ("measured_force", 1), ("nominal_posture", n), ("path_tangent", 3))}
         self._tau_index = self.DeclareDiscreteState(n)
         self._force_state_index = self.DeclareDiscreteState(2)  # [force integral f_I, previous desired force]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
@@ -247,8 +253,11 @@ class CartesianImpedanceController(LeafSystem):
         port = self._ports["nominal_posture"]
         q_nom = port.Eval(context) if port.HasValue(context) else self._q_nominal
         f_rate = (f_des - f_prev) / self._period
+        tangent_port = self._ports["path_tangent"]
+        tangent = tangent_port.Eval(context) if tangent_port.HasValue(context) else None
         tau, f_int = self.compute(x, self._input("desired_pose", context), self._input("desired_velocity", context),
-                                  self._input("desired_acceleration", context), f_des, f_meas, f_int, q_nom, f_rate)
+                                  self._input("desired_acceleration", context), f_des, f_meas, f_int, q_nom, f_rate,
+                                  tangent)
         discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
         discrete_state.get_mutable_vector(self._force_state_index).SetFromVector([f_int, f_des])
 
@@ -264,8 +273,11 @@ class CartesianImpedanceController(LeafSystem):
         return float(np.clip(f_int, -g.force_integral_limit, g.force_integral_limit))
 
     def compute(self, x, pose_des, V_des, A_des, f_des: float, f_meas: float, f_int: float, q_nom,
-                f_rate: float = 0.0):
+                f_rate: float = 0.0, tangent: np.ndarray | None = None):
         """The control law on plain arrays: returns (tau (n,), next force integral).  See the module docstring.
+
+        ``tangent`` (3, world, unit), when given, is the path tangent along which a lagging tool's friction is
+        compensated towards its command (see ``ImpedanceGains.friction_lag_scale``).
 
         ``f_rate`` is the rate of the desired force [N/s]; in force mode the tool axis is given the matching
         desired velocity ``f_rate / contact_stiffness`` (clipped to +-``max_force_rate``), so the contact damping
@@ -309,7 +321,12 @@ class CartesianImpedanceController(LeafSystem):
         F = Lam @ (A_des - jdv) + k * e + d * e_dot
         F[5] += max(f_des, 0.0) + w * f_int
         if g.friction_feedforward > 0.0 and f_meas > 0.0:
-            v_t = V_des[3:5]
+            v_t = V_des[3:5].copy()
+            if tangent is not None and g.friction_lag_scale > 0.0:
+                # A lag along the path counts like a desired speed of up to 10 mm/s towards the command.
+                t_T = Rt @ tangent
+                lag = float(t_T @ e[3:6]) / g.friction_lag_scale
+                v_t += 1e-2 * min(max(lag, -1.0), 1.0) * t_T[:2]
             F[3:5] += (g.friction_feedforward * f_meas / np.sqrt(v_t @ v_t + 1e-6)) * v_t
         tau = J.T @ F + Cv - tau_g
         # Null-space posture term, projected with the dynamically consistent projector.

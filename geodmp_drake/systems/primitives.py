@@ -44,13 +44,21 @@ class _PhaseReader(LeafSystem):
 
 
 class AlDmpSystem(_PhaseReader):
-    """Desired TCP position from the AL-DMP.  Outputs: position (3) [m], velocity (3) [m/s], acceleration (3)."""
+    """Desired TCP position from the AL-DMP.  Outputs: position (3) [m], velocity (3) [m/s], acceleration (3), and
+    tangent (3): the unit path direction at the phase (defined while the phase stands still, too; zero where the
+    tool only turns)."""
 
     def __init__(self, rollout: SkillRollout):
         super().__init__(rollout)
         self._output("position", 3, self._calc_p)
         self._output("velocity", 3, self._calc_v)
         self._output("acceleration", 3, self._calc_a)
+        self._output("tangent", 3, self._calc_t)
+
+    def _calc_t(self, context, out: BasicVector):
+        d = self._sample(context)[1]["dposition"]
+        n = float(np.sqrt(d @ d))
+        out.SetFromVector(d / n if n > 1e-9 else np.zeros(3))
 
     def _calc_p(self, context, out: BasicVector):
         out.SetFromVector(self._sample(context)[1]["position"])
