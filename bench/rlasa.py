@@ -2,7 +2,7 @@
 
     PYTHONPATH=. python bench/rlasa.py [--out DIR] [--quick] [--data DIR]
 
-Data: every ``*_UQ.mat`` in /work/shared/data/r_lasa_uq (30 shapes x 4 demonstrations, 1000 samples every 3 ms,
+Data: every ``*_UQ.mat`` in ../shared/data/r_lasa_uq (30 shapes x 4 demonstrations, 1000 samples every 3 ms,
 ``tsPos`` = log map of ``quat`` relative to the goal, goal = identity).  Each demonstration becomes a
 ``Demonstration(t = arange(1000) * dt, position = tsPos, quaternion = quat, force = 0)``.
 
@@ -57,7 +57,7 @@ from geodmp_drake.metrics import PathReference, orientation_error_at_position  #
 from geodmp_drake.primitives import QuatDmp, RiemannianDmp  # noqa: E402
 from geodmp_drake.skill import GrindingSkill  # noqa: E402
 
-DATA = Path("/work/shared/data/r_lasa_uq")
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "r_lasa_uq"  # ../shared next to the checkout
 DT = 1e-3
 MAX_ANGULAR_RATE = 20.0
 MAX_ACCELERATION = 2.0

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-RLASA = Path("/work/shared/data/r_lasa_uq")
+RLASA = ROOT.parent / "shared" / "data" / "r_lasa_uq"  # ../shared next to the checkout
 
 
 def _run(script: str, out: Path, *extra: str) -> dict:
