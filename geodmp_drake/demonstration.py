@@ -281,7 +281,7 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     p, q, f, t = p[keep], q[keep], f[keep], t[keep]
     s = pose_path_length(p, q, length_scale)
     if s[-1] <= 0.0:
-        raise ValueError(f"position/quaternion: expected a path that moves, got no moving samples")
+        raise ValueError("position/quaternion: expected a path that moves, got no moving samples")
     sigma_k = s / s[-1]
     sigma = np.linspace(0.0, 1.0, n_samples)
     idx = np.clip(np.searchsorted(sigma_k, sigma, side="right") - 1, 0, len(sigma_k) - 2)

@@ -2,7 +2,7 @@
 
 Models live in ``models/`` next to the package (``Path(__file__).resolve().parents[1] / "models"``), so the package
 must be used from a source checkout or an editable install (``pip install -e .``); a plain wheel install has no
-models.  Nothing is fetched at run time (no ``package://drake_models``).
+models.  Nothing is fetched at run time (no model URL points at Drake's downloadable model packages).
 
 Conventions
 -----------

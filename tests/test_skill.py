@@ -8,7 +8,7 @@ from geodmp_drake import quaternion as quat
 from geodmp_drake import synthetic
 from geodmp_drake.demonstration import Demonstration, write_csv
 from geodmp_drake.metrics import PathReference
-from geodmp_drake.skill import GrindingSkill, SkillConfig
+from geodmp_drake.skill import GrindingSkill
 from geodmp_drake.timing import check_rates, phase_rate_limit, time_parametrize
 
 from conftest import all_finite, assert_same_rotation, make_demo, rest_profile, rotation_about
