@@ -22,7 +22,7 @@ from . import quaternion as quat
 from .demonstration import Demonstration, LengthSamples, resample_by_length, smooth
 from .primitives import AlDmp, DmpGains, ForceRbf, GeoDmp
 from .primitives.validation import check_quaternion, check_vector
-from .timing import PhaseIntegrator, check_rates, rate_profile, time_parametrize
+from .timing import PhaseIntegrator, check_rates, rate_profile, time_parametrize, times_from_rates
 
 __all__ = ["GrindingSkill", "SkillRollout", "SkillConfig"]
 
@@ -275,15 +275,15 @@ class GrindingSkill:
             ts = self.demo_phase_times()
         else:
             check_rates(feed_rate, max_angular_rate, max_acceleration)
-            ts = self.phase_times(ro, feed_rate, max_angular_rate, max_acceleration)
+            rate = rate_profile(ro.sigma, ro.translation_rate, ro.rotation_rate, feed_rate, max_angular_rate,
+                                max_acceleration, self.samples.length)
+            ts = times_from_rates(ro.sigma, rate)
         # Enough steps to reach ts[-1] (the goal), at least two samples even for a motion shorter than dt.
         t = np.arange(max(int(np.ceil(ts[-1] / dt - 1e-9)) + 1, 2)) * dt
         if demo_timing:
             # ts is non-decreasing (flat across a pause); interp needs increasing xp, so nudge ties apart.
             sig = np.interp(t, ts + 1e-12 * np.arange(len(ts)), ro.sigma)
         else:
-            rate = rate_profile(ro.sigma, ro.translation_rate, ro.rotation_rate, feed_rate, max_angular_rate,
-                                max_acceleration, self.samples.length)
             sig = _phase_at(t, ts, ro.sigma, rate)
         s = ro.sample(sig)
         return Demonstration(t, s["position"], s["quaternion"], s["force"])

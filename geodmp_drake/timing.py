@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["phase_rate_limit", "rate_profile", "time_parametrize", "PhaseIntegrator", "check_rates"]
+__all__ = ["phase_rate_limit", "rate_profile", "time_parametrize", "times_from_rates", "PhaseIntegrator", "check_rates"]
 
 
 def check_rates(feed_rate: float, max_angular_rate: float, max_acceleration: float | None = None) -> None:
@@ -62,8 +62,13 @@ def time_parametrize(sigma: np.ndarray, translation_rate: np.ndarray, rotation_r
     ``length`` [m] converts ``max_acceleration`` of the pose-path speed into a bound on ``sigma_ddot``.
     """
     v = rate_profile(sigma, translation_rate, rotation_rate, feed_rate, max_angular_rate, max_acceleration, length)
+    return times_from_rates(sigma, v)
+
+
+def times_from_rates(sigma: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """Times at which ``sigma`` is reached when ``sigma_dot`` varies linearly between grid points (trapezoids)."""
     ds = np.diff(np.asarray(sigma, dtype=float))
-    return np.concatenate([[0.0], np.cumsum(2.0 * ds / np.maximum(v[1:] + v[:-1], 1e-300))])
+    return np.concatenate([[0.0], np.cumsum(2.0 * ds / np.maximum(rate[1:] + rate[:-1], 1e-300))])
 
 
 class PhaseIntegrator:
