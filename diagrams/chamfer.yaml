@@ -12,7 +12,7 @@ max_angular_rate: 1.0       # rad/s
 max_acceleration: 0.1       # m/s^2
 stop_distance: 0.0004       # m of tracking error at which the phase stops
 force_scale: 1.0
-control_period: 0.004       # s (the phase and primitives run at the 1 ms plant step)
+control_period: 0.004       # s, controller and phase (a multiple of the 1 ms plant step)
 visualization:
   meshcat: false
   record_html: true
