@@ -1,12 +1,25 @@
 """Shared fixtures and helpers for the learning-core tests (numpy/scipy only, no Drake)."""
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from geodmp_drake import quaternion as quat
 from geodmp_drake import synthetic
 from geodmp_drake.demonstration import Demonstration
+
+
+def shared_data_dir() -> Path:
+    """The read-only ``shared/data`` folder: $GEODMP_SHARED_DATA, else ``../shared/data`` next to the checkout,
+    else the development machines' ``/work/shared/data`` (tests that need it skip when none exists)."""
+    for candidate in (os.environ.get("GEODMP_SHARED_DATA"), Path(__file__).resolve().parents[2] / "shared" / "data",
+                      "/work/shared/data"):
+        if candidate and Path(candidate).is_dir():
+            return Path(candidate)
+    return Path(__file__).resolve().parents[2] / "shared" / "data"
 
 
 def assert_same_rotation(q1, q2, atol=1e-9, msg=""):

@@ -8,9 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import shared_data_dir
 
 ROOT = Path(__file__).resolve().parent.parent
-RLASA = ROOT.parent / "shared" / "data" / "r_lasa_uq"  # ../shared next to the checkout
+RLASA = shared_data_dir() / "r_lasa_uq"
 
 
 def _run(script: str, out: Path, *extra: str) -> dict:
@@ -44,7 +45,7 @@ def test_orientation_accuracy_quick(tmp_path):
 @pytest.mark.skipif(not any(RLASA.glob("*_UQ.mat")), reason="R-LASA data not available")
 def test_rlasa_quick(tmp_path):
     pytest.importorskip("movement_primitives")
-    _run("rlasa.py", tmp_path, "--jobs", "1")
+    _run("rlasa.py", tmp_path, "--jobs", "1", "--data", str(RLASA))
     data = json.loads((tmp_path / "rlasa.json").read_text())
     for key in ("config", "notes", "summary", "targets", "shapes", "rows", "environment"):
         assert key in data, key

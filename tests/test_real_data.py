@@ -3,6 +3,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import shared_data_dir
 import scipy.io
 
 from geodmp_drake import quaternion as quat
@@ -11,7 +12,7 @@ from geodmp_drake.metrics import PathReference, orientation_error_at_position
 from geodmp_drake.primitives import QuatDmp
 from geodmp_drake.skill import GrindingSkill
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "r_lasa_uq"
+DATA = shared_data_dir() / "r_lasa_uq"
 SHAPES = ["CShape", "Sshape", "Angle"]
 pytestmark = pytest.mark.skipif(not (DATA / "CShape_UQ.mat").is_file(), reason="R-LASA data not available")
 
