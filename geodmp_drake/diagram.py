@@ -86,18 +86,13 @@ class SimulationResult:
         return self.simulated / self.wall if self.wall > 0 else float("inf")
 
 
-def _backed_off(p, q, standoff):
-    axis = quat.multiply(quat.multiply(q, np.array([0.0, 0.0, 0.0, 1.0])), quat.conjugate(q))[1:]
-    return p - standoff * axis
-
-
 def _ik_path(scenario: Scenario, rollout: SkillRollout, n: int = 41):
     """Reachability check of the rollout and the joint path along it (at ``n`` phase values)."""
     st = make_station_plant(scenario.tool, "none")
     seed = np.asarray(scenario.q_nominal, dtype=float) if scenario.q_nominal else Q_NOMINAL_CHAMFER
     sig = np.linspace(0.0, 1.0, n)
     s = rollout.sample(sig)
-    p0 = _backed_off(s["position"][0], s["quaternion"][0], scenario.approach.offset)
+    p0 = s["position"][0] - scenario.approach.offset * quat.tool_axis(s["quaternion"][0])
     try:
         q0 = solve_tcp_ik(st.plant, st.tcp_frame, p0, s["quaternion"][0], seed)
         q_path = solve_tcp_path_ik(st.plant, st.tcp_frame, s["position"], s["quaternion"], q0)

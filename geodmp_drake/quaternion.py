@@ -24,6 +24,7 @@ __all__ = [
     "make_continuous",
     "slerp",
     "weighted_mean",
+    "tool_axis",
     "from_rotation_vector",
     "to_rotation_vector",
 ]
@@ -202,6 +203,16 @@ def weighted_mean(q: np.ndarray, weights: np.ndarray | None = None, *, tol: floa
         if np.linalg.norm(step) < tol:
             break
     return m if m[0] >= 0.0 else -m
+
+
+def tool_axis(q: np.ndarray) -> np.ndarray:
+    """The z axis of the frame with orientation ``q``, in the reference frame: shape ``(3,)`` or ``(K, 3)``.
+
+    For the TCP orientation this is the tool axis (into the work).
+    """
+    q = _checked(q, "q", 4)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
 
 
 def from_rotation_vector(r: np.ndarray) -> np.ndarray:

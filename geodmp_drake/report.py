@@ -18,12 +18,6 @@ from .metrics import PathReference, orientation_error_at_position, rms
 __all__ = ["grinding_metrics", "write_report", "simulate_scenario_file", "run_scenario"]
 
 
-def _tool_axes(q: np.ndarray) -> np.ndarray:
-    """TCP z axes (K, 3) of orientations (K, 4)."""
-    w, x, y, z = q.T
-    return np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
-
-
 def grinding_metrics(result, gd) -> dict:
     """The numbers a grinding run is judged by (see the README for the targets).
 
@@ -47,7 +41,7 @@ def grinding_metrics(result, gd) -> dict:
     grind_fast = (tc >= gd.grinding_start) & (tc <= t_end)
     pd, qd = L["desired_pose"][:, :3], L["desired_pose"][:, 3:]
     pm, qm = L["measured_pose"][:, :3], L["measured_pose"][:, 3:]
-    axis = _tool_axes(qd)
+    axis = quat.tool_axis(qd)
     e = pd - pm
     e_tan = np.linalg.norm(e - axis * np.einsum("ij,ij->i", e, axis)[:, None], axis=1)
     e_rot = quat.distance(qd, qm)
@@ -113,22 +107,14 @@ def _plots(result, gd, out: Path) -> list[str]:
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(s_mm, np.rad2deg(e_demo), label="measured vs demonstration (same position)")
     ax.plot(s_mm, np.rad2deg(quat.distance(qd[grind], qm[grind])), label="measured vs commanded (same time)", alpha=0.8)
-    ax.set_xlabel("position along the demonstrated path [mm]")
-    ax.set_ylabel("orientation error [deg]")
-    ax.set_title("Tool orientation error along the chamfer")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    _label(ax, "position along the demonstrated path [mm]", "orientation error [deg]", "Tool orientation error along the chamfer")
     files.append(_save(fig, out / "orientation_error.png"))
 
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, L["desired_force"][:, 0], label="desired (force RBF on the phase)")
     ax.plot(L["t_contact"], L["contact"][:, 0], label="measured (hydroelastic contact)", alpha=0.8)
     ax.axvline(gd.grinding_start, color="k", ls=":", label="grinding starts")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("normal force [N]")
-    ax.set_title("Normal force along the tool axis")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    _label(ax, "time [s]", "normal force [N]", "Normal force along the tool axis")
     files.append(_save(fig, out / "force.png"))
 
     fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
@@ -138,10 +124,7 @@ def _plots(result, gd, out: Path) -> list[str]:
     ax[1].plot(t, L["phase"][:, 1], label="sigma_dot [1/s]")
     ax[1].plot(t, 1e3 * L["tracking_error"][:, 0] / max(gd.scenario.stop_distance * 1e3, 1e-9) * L["phase"][:, 1].max(),
                label="tracking error (scaled: stop distance = top)", alpha=0.6)
-    ax[1].set_xlabel("time [s]")
-    ax[1].set_ylabel("rate")
-    ax[1].grid(alpha=0.3)
-    ax[1].legend()
+    _label(ax[1], "time [s]", "rate")
     ax[0].set_title("Shared geodesic phase")
     files.append(_save(fig, out / "phase.png"))
 
@@ -150,13 +133,19 @@ def _plots(result, gd, out: Path) -> list[str]:
     ax.plot(1e3 * L["desired_pose"][grind, 0], 1e3 * L["desired_pose"][grind, 1], label="commanded")
     ax.plot(1e3 * pm[grind, 0], 1e3 * pm[grind, 1], "--", label="measured")
     ax.set_aspect("equal")
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
-    ax.set_title("TCP path (top view)")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    _label(ax, "x [mm]", "y [mm]", "TCP path (top view)")
     files.append(_save(fig, out / "path.png"))
     return files
+
+
+def _label(ax, xlabel: str, ylabel: str, title: str | None = None) -> None:
+    """Axis labels, optional title, a light grid and the legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
 
 
 def _save(fig, path: Path) -> str:

@@ -33,6 +33,7 @@ from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.solvers import Solve
 from pydrake.systems.framework import DiagramBuilder
 
+from .primitives.validation import finite_vector
 from .synthetic import DEFAULT_CHAMFER_POSE
 
 __all__ = [
@@ -230,14 +231,6 @@ def _check_plant_for_ik(plant, tcp_frame) -> int:
     return plant.num_positions()
 
 
-def _check_vector(value, size: int, field: str) -> np.ndarray:
-    """A finite float vector of the given size, or ValueError."""
-    arr = _float_array(value)
-    if arr is None or arr.shape != (size,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{field}: expected {size} finite numbers, got {value!r}")
-    return arr
-
-
 def solve_tcp_ik(plant: MultibodyPlant, tcp_frame, position, quaternion_wxyz, q_seed, *,
                  position_tolerance: float = 1e-4, orientation_tolerance: float = 1e-3,
                  q_nominal=None, nominal_weight: float = 1e-2, joint_margin: float = 0.0) -> np.ndarray:
@@ -250,10 +243,10 @@ def solve_tcp_ik(plant: MultibodyPlant, tcp_frame, position, quaternion_wxyz, q_
     a bad solution is never returned.
     """
     nq = _check_plant_for_ik(plant, tcp_frame)
-    p = _check_vector(position, 3, "position")
+    p = finite_vector(position, 3, "position")
     R = _rotation_from_wxyz(quaternion_wxyz, "quaternion_wxyz")
-    seed = _check_vector(q_seed, nq, "q_seed")
-    nominal = seed if q_nominal is None else _check_vector(q_nominal, nq, "q_nominal")
+    seed = finite_vector(q_seed, nq, "q_seed")
+    nominal = seed if q_nominal is None else finite_vector(q_nominal, nq, "q_nominal")
     for name, val in (("position_tolerance", position_tolerance), ("orientation_tolerance", orientation_tolerance)):
         if not np.isfinite(val) or val <= 0.0:
             raise ValueError(f"{name}: expected a tolerance > 0, got {val}")

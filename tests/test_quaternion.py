@@ -515,3 +515,15 @@ def test_rotation_vector_functions_refuse_bad_input(bad):
 def test_slerp_refuses_non_finite_fraction():
     with pytest.raises(ValueError, match=r"^s: "):
         quat.slerp(IDENTITY, IDENTITY, np.nan)
+
+
+def test_tool_axis_is_the_rotated_z_axis_and_refuses_bad_input():
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(3)
+    q = quat.normalize(rng.normal(size=(50, 4)))
+    expected = Rotation.from_quat(q[:, [1, 2, 3, 0]]).apply([0.0, 0.0, 1.0])
+    np.testing.assert_allclose(quat.tool_axis(q), expected, atol=1e-12)
+    np.testing.assert_allclose(quat.tool_axis(q[0]), expected[0], atol=1e-12)
+    with pytest.raises(ValueError, match="^q: "):
+        quat.tool_axis([1.0, np.nan, 0.0, 0.0])

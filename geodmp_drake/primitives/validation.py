@@ -30,6 +30,17 @@ def check_vector(v, name: str, n: int) -> np.ndarray:
     return v
 
 
+def finite_vector(value, size: int, field: str) -> np.ndarray:
+    """``value`` flattened to ``size`` finite floats, else ValueError naming ``field`` (non-numeric input too)."""
+    try:
+        arr = np.asarray(value, dtype=float).ravel()
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (size,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{field}: expected {size} finite numbers, got {value!r}")
+    return arr
+
+
 def check_quaternion(q, name: str) -> np.ndarray:
     q = quat.as_quaternions(q, name)
     if q.ndim != 1:

@@ -39,6 +39,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..primitives.validation import finite_vector
+
 __all__ = [
     "ImpedanceGains",
     "CartesianImpedanceController",
@@ -165,14 +167,6 @@ def _model_damping(plant: MultibodyPlant) -> np.ndarray:
     return damping
 
 
-def _check_vector(value, size: int, field: str) -> np.ndarray:
-    """A finite float vector of the given size, or ValueError naming the field."""
-    arr = np.asarray(value, dtype=float).ravel()
-    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{field}: expected {size} finite numbers, got {value!r}")
-    return arr
-
-
 class CartesianImpedanceController(LeafSystem):
     """Operational-space impedance control of the TCP with force control along the tool axis.
 
@@ -209,8 +203,8 @@ class CartesianImpedanceController(LeafSystem):
         self._gains = gains or ImpedanceGains()
         if not isinstance(self._gains, ImpedanceGains):
             raise ValueError(f"gains: expected an ImpedanceGains, got {gains!r}")
-        self._q_nominal = _check_vector(q_nominal, n, "q_nominal")
-        self._limits = _check_vector(effort_limits, n, "effort_limits")
+        self._q_nominal = finite_vector(q_nominal, n, "q_nominal")
+        self._limits = finite_vector(effort_limits, n, "effort_limits")
         if np.any(self._limits <= 0.0):
             raise ValueError(f"effort_limits: expected {n} limits > 0 N m, got {self._limits.tolist()}")
         self._plant, self._frame, self._n, self._period = plant, tcp_frame, n, float(period)
