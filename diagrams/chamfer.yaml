@@ -20,3 +20,4 @@ plant_config:
   time_step: 0.001
   contact_model: hydroelastic_with_fallback
   discrete_contact_approximation: lagged
+  use_sampled_output_ports: false   # the plant step is a discrete update: see station.default_plant_config

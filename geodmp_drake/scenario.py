@@ -10,7 +10,7 @@ Example (``diagrams/chamfer.yaml``)::
     demonstration: synthetic_chamfer
     feed_rate: 0.02
     plant_config: {time_step: 0.001, contact_model: hydroelastic_with_fallback,
-                   discrete_contact_approximation: lagged}
+                   discrete_contact_approximation: lagged, use_sampled_output_ports: false}
 """
 
 import dataclasses as dc
@@ -20,17 +20,11 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from .station import default_plant_config
 from .synthetic import DEFAULT_CHAMFER_POSE
 from .systems.impedance_controller import ImpedanceGains
 
 __all__ = ["Scenario", "ImpedanceGains", "Approach", "Push", "Visualization", "load_scenario", "default_plant_config"]
-
-
-def default_plant_config() -> MultibodyPlantConfig:
-    """1 ms discrete plant, hydroelastic contact (point contact only where a geometry has no hydroelastic
-    properties), and the ``lagged`` approximation that keeps a sliding tool in contact (see reference/drake.md)."""
-    return MultibodyPlantConfig(time_step=1e-3, contact_model="hydroelastic_with_fallback",
-                                discrete_contact_approximation="lagged")
 
 
 @dc.dataclass

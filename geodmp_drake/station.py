@@ -101,11 +101,19 @@ class GrindingStation:
 
 
 def default_plant_config(time_step: float = 1e-3) -> MultibodyPlantConfig:
-    """Plant config of the grinding simulations: 1 ms, hydroelastic with point-contact fallback, lagged contact."""
+    """Plant config of the grinding simulations: 1 ms, hydroelastic contact (point contact only where a geometry has
+    no hydroelastic properties), the ``lagged`` approximation that keeps a sliding tool in contact, and output ports
+    computed from the current state (``use_sampled_output_ports=False``).
+
+    Sampled output ports make the plant step an unrestricted update, after which the simulator re-collects the
+    witness functions of every subsystem (a Python call per LeafSystem); unsampled, the step is a plain discrete
+    update and the contact results read at the new state are the solve the next step reuses (cached), so nothing
+    is solved twice.  Measured on the chamfer: 413 vs 466-488 us per 1 ms step while grinding.
+    """
     if not np.isfinite(time_step) or time_step <= 0.0:
         raise ValueError(f"time_step: expected a discrete step > 0 s, got {time_step}")
     return MultibodyPlantConfig(time_step=time_step, contact_model="hydroelastic_with_fallback",
-                                discrete_contact_approximation="lagged")
+                                discrete_contact_approximation="lagged", use_sampled_output_ports=False)
 
 
 def _resolve_model(choice, table: dict, field: str) -> Path:

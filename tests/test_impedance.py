@@ -20,6 +20,7 @@ from geodmp_drake.station import (  # noqa: E402
 )
 from geodmp_drake.synthetic import ChamferGeometry  # noqa: E402
 from geodmp_drake.systems.impedance_controller import (  # noqa: E402
+    IIWA_EFFORT_LIMITS,
     ApproachSupervisor,
     CartesianImpedanceController,
     ImpedanceGains,
@@ -130,6 +131,88 @@ def test_gravity_compensation_only_at_rest_on_target():
     tau, f_int = ctrl.compute(x, pose, np.zeros(6), np.zeros(6), 0.0, 0.0, 0.0, Q_NOMINAL_CHAMFER)
     np.testing.assert_allclose(tau, -plant.CalcGravityGeneralizedForces(ctx), atol=1e-6)
     assert f_int == 0.0
+
+
+def _plain_law(ctrl, plant, frame, x, pose, V_des, A_des, f_des, f_meas, f_int, q_nom, f_rate, tangent):
+    """The module docstring's law written out plainly (numpy.linalg, one rotation at a time, explicit N^T): the
+    reference for the controller's optimized compute().  Returns (tau, next force integral)."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    g, n = ctrl.gains, plant.num_velocities()
+    q, v = x[:n], x[n:]
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(ctx, x)
+    M, Cv, tau_g = plant.CalcMassMatrix(ctx), plant.CalcBiasTerm(ctx), plant.CalcGravityGeneralizedForces(ctx)
+    W = plant.world_frame()
+    J_W = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), W, W)
+    Jdv_W = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), W, W).get_coeffs()
+    X = frame.CalcPoseInWorld(ctx)
+    Rt = X.rotation().matrix().T
+    T = np.block([[Rt, np.zeros((3, 3))], [np.zeros((3, 3)), Rt]])
+    J, jdv, Vd, Ad = T @ J_W, T @ Jdv_W, T @ V_des, T @ A_des
+    e = np.concatenate([rotation_error_vector(Rt @ quaternion_to_rotation(pose[3:])),
+                        Rt @ (pose[:3] - X.translation())])
+    w = np.clip(f_des / g.force_blend, 0.0, 1.0)
+    e_dot = Vd - J @ v
+    e_dot[5] += w * np.clip(f_rate, -g.max_force_rate, g.max_force_rate) / g.contact_stiffness
+    Minv = np.linalg.inv(M)
+    Lam = np.linalg.inv(J @ Minv @ J.T + 1e-8 * np.eye(6))
+    k = np.array([g.rotational_stiffness] * 3 + [g.translational_stiffness] * 3)
+    k[5] *= 1.0 - w
+    d = 2.0 * g.damping_ratio * np.sqrt(k * np.diag(Lam))
+    d[5] = (1.0 - w) * d[5] + w * 2.0 * g.force_damping_ratio * np.sqrt(g.contact_stiffness * Lam[5, 5])
+    if w >= 1.0:
+        f_int += g.force_integral_gain * (f_des - f_meas) * 1e-3 if f_meas > g.contact_threshold else 0.0
+    else:
+        f_int *= 1.0 - 1e-3 / 0.1
+    f_int = float(np.clip(f_int, -g.force_integral_limit, g.force_integral_limit))
+    F = Lam @ (Ad - jdv) + k * e + d * e_dot
+    F[5] += max(f_des, 0.0) + w * f_int
+    if f_meas > 0.0:
+        v_t = Vd[3:5].copy()
+        if tangent is not None:
+            t_T = Rt @ tangent
+            v_t += 1e-2 * np.clip(t_T @ e[3:] / g.friction_lag_scale, -1.0, 1.0) * t_T[:2]
+        F[3:5] += g.friction_feedforward * f_meas * v_t / np.sqrt(v_t @ v_t + 1e-6)
+    damping = np.array([plant.get_joint(i).default_damping_vector()[0] for i in plant.GetJointIndices()
+                        if plant.get_joint(i).num_velocities() == 1])
+    N_T = np.eye(n) - J.T @ Lam @ J @ Minv
+    tau0 = g.nullspace_stiffness * (q_nom - q) - g.nullspace_damping * v
+    tau = J.T @ F + Cv - tau_g + N_T @ tau0 + damping * v
+    return np.clip(tau, -IIWA_EFFORT_LIMITS, IIWA_EFFORT_LIMITS), f_int
+
+
+def test_compute_matches_the_plain_law():
+    """The optimized compute() is the documented law: random states, pose/blend/force modes, friction with and
+    without the path tangent, orientation errors up to nearly pi, the integral clamp."""
+    station = make_station_plant("pen")
+    plant, frame = station.plant, station.tcp_frame
+    assert plant.num_velocities() == 7  # the plain law's damping list assumes 7 one-dof joints
+    ctrl = CartesianImpedanceController(plant, frame, Q_NOMINAL_CHAMFER)
+    ctx = plant.CreateDefaultContext()
+    rng = np.random.default_rng(7)
+    from pydrake.common.eigen_geometry import AngleAxis
+    for i, angle in enumerate([0.0, 1e-7, 0.05, 1.0, 2.5, np.pi - 1e-4]):
+        for f_des, f_meas, f_int, f_rate, with_tangent in [(0.0, 0.0, 0.0, 0.0, False), (0.4, 0.3, 2.0, 50.0, True),
+                                                           (12.0, 10.0, -3.0, 500.0, True),
+                                                           (12.0, 11.0, 9.999, -20.0, False)]:
+            x = np.concatenate([Q_NOMINAL_CHAMFER + rng.normal(0.0, 0.1, 7), rng.normal(0.0, 0.2, 7)])
+            plant.SetPositions(ctx, x[:7])
+            X = frame.CalcPoseInWorld(ctx)
+            axis = rng.normal(size=3)
+            R_des = X.rotation() @ RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis)))
+            pose = np.concatenate([X.translation() + rng.normal(0.0, 2e-3, 3), R_des.ToQuaternion().wxyz()])
+            V, A = rng.normal(0.0, 0.05, 6), rng.normal(0.0, 0.5, 6)
+            tangent = rng.normal(size=3) if with_tangent else None
+            if tangent is not None:
+                tangent /= np.linalg.norm(tangent)
+            q_nom = Q_NOMINAL_CHAMFER + rng.normal(0.0, 0.1, 7)
+            args = (x, pose, V, A, f_des, f_meas, f_int, q_nom, f_rate, tangent)
+            tau, f_next = ctrl.compute(*args)
+            tau_ref, f_ref = _plain_law(ctrl, plant, frame, *args)
+            np.testing.assert_allclose(tau, tau_ref, rtol=0.0, atol=1e-9 * np.abs(tau_ref).max(),
+                                       err_msg=f"angle {angle}, f_des {f_des}")
+            assert f_next == pytest.approx(f_ref, rel=1e-12, abs=1e-12)
 
 
 def test_approach_supervisor_profile():

@@ -31,6 +31,7 @@ contact stiffness 2-3.5e4 N/m).  For the flat grinding disc (much stiffer flat-o
 pen's settings the disc arrives with a few mm/s, bounces once (33 N spike) and settles only after ~0.5 s.
 """
 
+import math
 import typing
 from dataclasses import dataclass, fields
 
@@ -38,6 +39,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
+from scipy.linalg import lapack
 
 from ..primitives.validation import finite_vector
 
@@ -130,30 +132,46 @@ class ImpedanceGains:
 
 def quaternion_to_rotation(q: np.ndarray) -> np.ndarray:
     """3x3 rotation matrix of a quaternion (w, x, y, z) (normalized here; no other validation: hot path)."""
-    w, x, y, z = q / np.sqrt(q @ q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    w, x, y, z = np.asarray(q, dtype=float).tolist()  # Python floats: scalar math on numpy scalars is slower
+    norm = math.sqrt(w * w + x * x + y * y + z * z) or math.nan  # a zero quaternion gives NaNs, as 0/0 in numpy
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    return np.array((
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+    )).reshape(3, 3)
 
 
 def rotation_error_vector(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle, angle in [0, pi]) of a rotation matrix ``R``."""
-    cos_angle = np.clip(0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0), -1.0, 1.0)
-    angle = np.arccos(cos_angle)
-    vee = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-6:
-        return 0.5 * vee
-    if angle < np.pi - 1e-3:
-        return (0.5 * angle / np.sin(angle)) * vee
+    return np.array(_rotation_vector(np.asarray(R, dtype=float)))
+
+
+def _rotation_vector(R: np.ndarray) -> tuple[float, float, float]:
+    """:func:`rotation_error_vector` as three Python floats (the controller's hot path builds its own array)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    cos_angle = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
+    angle = math.acos(cos_angle)
+    if angle < math.pi - 1e-3:
+        scale = 0.5 if angle < 1e-6 else 0.5 * angle / math.sin(angle)
+        return scale * (r21 - r12), scale * (r02 - r20), scale * (r10 - r01)
     # Near pi: sym(R) = cos(angle) I + (1 - cos(angle)) a a^T gives the axis a; the skew part gives its sign.
+    vee = np.array((r21 - r12, r02 - r20, r10 - r01))
     outer = (0.5 * (R + R.T) - cos_angle * np.eye(3)) / (1.0 - cos_angle)
     k = int(np.argmax(np.diag(outer)))
     axis = outer[:, k] / np.sqrt(outer[k, k])
     if axis @ vee < 0.0:
         axis = -axis
-    return angle * axis / np.linalg.norm(axis)
+    return tuple((angle * axis / np.linalg.norm(axis)).tolist())
+
+
+def _solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A^-1 B`` by LAPACK's gesv, as ``np.linalg.solve`` computes it, without its ~4 us of overhead on tiny
+    matrices (the controller's hot path)."""
+    _, _, X, info = lapack.dgesv(A, B)
+    if info > 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return X
 
 
 def _model_damping(plant: MultibodyPlant) -> np.ndarray:
@@ -220,18 +238,28 @@ class CartesianImpedanceController(LeafSystem):
         self.DeclareStateOutputPort("iiwa_torque", self._tau_index)
         g = self._gains
         self._k_task = np.array([g.rotational_stiffness] * 3 + [g.translational_stiffness] * 3)
+        self._two_zeta = 2.0 * g.damping_ratio
         self._force_damping_scale = 2.0 * g.force_damping_ratio * np.sqrt(g.contact_stiffness)
         self._eps6 = 1e-8 * np.eye(6)  # regularizes J M^-1 J^T near singular postures
+        self._eye6 = np.eye(6)
         self._zero3 = np.zeros(3)
         self._joint_damping = g.joint_damping - (_model_damping(plant) if g.compensate_model_damping else 0.0)
+        self._neg_limits = -self._limits
+        # Scratch of compute(): the world-frame quantities, as columns of two 3-row blocks, that one matmul
+        # rotates into the TCP frame: J_W (n columns), A_des - Jdot v, V_des, and 3 columns holding R_W,des in
+        # the upper block and p_des - p_WT, the path tangent and 0 in the lower one.
+        self._world_cols = np.zeros((6, n + 5))
+        # The input ports, looked up once (_update reads all of them every step).
+        p = self._ports
+        self._in_state, self._in_pose, self._in_velocity = p["iiwa_state"], p["desired_pose"], p["desired_velocity"]
+        self._in_acceleration, self._in_force, self._in_measured = (
+            p["desired_acceleration"], p["desired_force"], p["measured_force"])
+        self._in_posture, self._in_tangent = p["nominal_posture"], p["path_tangent"]
 
     @property
     def gains(self) -> ImpedanceGains:
         """The gains in use."""
         return self._gains
-
-    def _input(self, name: str, context) -> np.ndarray:
-        return self._ports[name].Eval(context)
 
     def _initialize(self, context, discrete_state) -> None:
         """First torque at initialization (no desired-force rate yet), so the arm is held from t = 0."""
@@ -239,21 +267,18 @@ class CartesianImpedanceController(LeafSystem):
 
     def _update(self, context, discrete_state, initializing: bool = False) -> None:
         """One control step: read the inputs, compute the torque and the force integral, store both."""
-        x = self._input("iiwa_state", context)
-        f_des = float(self._input("desired_force", context)[0])
-        f_meas = float(self._input("measured_force", context)[0])
-        force_state = context.get_discrete_state(self._force_state_index).get_value()
-        f_int, f_prev = float(force_state[0]), (f_des if initializing else float(force_state[1]))
-        port = self._ports["nominal_posture"]
-        q_nom = port.Eval(context) if port.HasValue(context) else self._q_nominal
-        f_rate = (f_des - f_prev) / self._period
-        tangent_port = self._ports["path_tangent"]
-        tangent = tangent_port.Eval(context) if tangent_port.HasValue(context) else None
-        tau, f_int = self.compute(x, self._input("desired_pose", context), self._input("desired_velocity", context),
-                                  self._input("desired_acceleration", context), f_des, f_meas, f_int, q_nom, f_rate,
-                                  tangent)
-        discrete_state.get_mutable_vector(self._tau_index).SetFromVector(tau)
-        discrete_state.get_mutable_vector(self._force_state_index).SetFromVector([f_int, f_des])
+        f_des = float(self._in_force.Eval(context)[0])
+        f_meas = float(self._in_measured.Eval(context)[0])
+        f_int, f_prev = context.get_discrete_state(self._force_state_index).get_value().tolist()
+        if initializing:
+            f_prev = f_des
+        q_nom = self._in_posture.Eval(context) if self._in_posture.HasValue(context) else self._q_nominal
+        tangent = self._in_tangent.Eval(context) if self._in_tangent.HasValue(context) else None
+        tau, f_int = self.compute(self._in_state.Eval(context), self._in_pose.Eval(context),
+                                  self._in_velocity.Eval(context), self._in_acceleration.Eval(context),
+                                  f_des, f_meas, f_int, q_nom, (f_des - f_prev) / self._period, tangent)
+        discrete_state.set_value(self._tau_index, tau)
+        discrete_state.set_value(self._force_state_index, np.array([f_int, f_des]))
 
     def _force_integral(self, f_int: float, f_des: float, f_meas: float, w: float) -> float:
         """Next clamped integral of the force error: it runs in force mode while in contact, holds in force mode
@@ -264,7 +289,7 @@ class CartesianImpedanceController(LeafSystem):
                 f_int += g.force_integral_gain * (f_des - f_meas) * self._period
         else:
             f_int *= max(0.0, 1.0 - self._period / 0.1)
-        return float(np.clip(f_int, -g.force_integral_limit, g.force_integral_limit))
+        return float(min(max(f_int, -g.force_integral_limit), g.force_integral_limit))
 
     def compute(self, x, pose_des, V_des, A_des, f_des: float, f_meas: float, f_int: float, q_nom,
                 f_rate: float = 0.0, tangent: np.ndarray | None = None):
@@ -277,57 +302,63 @@ class CartesianImpedanceController(LeafSystem):
         desired velocity ``f_rate / contact_stiffness`` (clipped to +-``max_force_rate``), so the contact damping
         does not make the force lag a ramp (and the integral does not wind up on that lag).
         """
+        # Hot path (once per control step): few, larger numpy calls; scalars as Python floats.
         n, g, plant, ctx = self._n, self._gains, self._plant, self._ctx
         q, v = x[:n], x[n:]
         plant.SetPositionsAndVelocities(ctx, x)
         M = plant.CalcMassMatrix(ctx)
         Cv = plant.CalcBiasTerm(ctx)
         tau_g = plant.CalcGravityGeneralizedForces(ctx)
-        J_W = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._frame, self._zero3,
-                                                self._world, self._world)
-        Jdv = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV, self._frame, self._zero3,
-                                                self._world, self._world)
-        X_WT = self._frame.CalcPoseInWorld(ctx)
-        R = X_WT.rotation().matrix()
-        Rt = R.T
-        # Everything in the TCP frame's axes: rotate [w; v] blocks by R^T.
-        J = np.vstack([Rt @ J_W[:3], Rt @ J_W[3:]])
-        jdv = np.concatenate([Rt @ Jdv.rotational(), Rt @ Jdv.translational()])
-        V_des = np.concatenate([Rt @ V_des[:3], Rt @ V_des[3:]])
-        A_des = np.concatenate([Rt @ A_des[:3], Rt @ A_des[3:]])
-        e = np.concatenate([rotation_error_vector(Rt @ quaternion_to_rotation(pose_des[3:])),
-                            Rt @ (pose_des[:3] - X_WT.translation())])
+        cols = self._world_cols
+        cols[:, :n] = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._frame, self._zero3,
+                                                        self._world, self._world)
+        np.subtract(A_des, plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV, self._frame, self._zero3,
+                                                             self._world, self._world).get_coeffs(),
+                    out=cols[:, n])
+        cols[:, n + 1] = V_des
+        cols[:3, n + 2:] = quaternion_to_rotation(pose_des[3:])
+        X_WT = self._frame.CalcPoseInWorld(ctx).GetAsMatrix4()
+        np.subtract(pose_des[:3], X_WT[:3, 3], out=cols[3:, n + 2])
+        cols[3:, n + 3] = 0.0 if tangent is None else tangent
+        # Everything in the TCP frame's axes: R_WT^T rotates both 3-row blocks of every column at once.
+        tcp = (X_WT[:3, :3].T @ cols.reshape(2, 3, n + 5)).reshape(6, n + 5)
+        J, a_des, V_des = tcp[:, :n], tcp[:, n], tcp[:, n + 1]
+        e_pos = tcp[3:, n + 2].tolist()
+        e = np.array(_rotation_vector(tcp[:3, n + 2:]) + tuple(e_pos))  # [R_WT^T R_W,des as a vector; p error]
         e_dot = V_des - J @ v
         w = min(max(f_des / g.force_blend, 0.0), 1.0)
         e_dot[5] += w * min(max(f_rate, -g.max_force_rate), g.max_force_rate) / g.contact_stiffness
         # Task inertia.  M is only solved against; Lambda is needed explicitly (its diagonal sets the damping and
-        # it multiplies two vectors), so the 6x6 matrix is inverted once.
-        Minv_JT = np.linalg.solve(M, J.T)
-        Lam = np.linalg.inv(J @ Minv_JT + self._eps6)
+        # it multiplies a vector), so the 6x6 matrix is inverted once.
+        Minv_JT = _solve(M, J.T)
+        Lam = _solve(J @ Minv_JT + self._eps6, self._eye6)
         # Stiffness / damping per axis; the tool axis (index 5) blends to force control.
         k = self._k_task.copy()
         k[5] *= 1.0 - w
-        d = 2.0 * g.damping_ratio * np.sqrt(k * np.diag(Lam).clip(min=0.0))
+        d = self._two_zeta * np.sqrt(k * np.maximum(Lam.diagonal(), 0.0))
         d_force = g.force_damping if g.force_damping is not None else \
-            self._force_damping_scale * np.sqrt(max(Lam[5, 5], 0.0))
+            self._force_damping_scale * math.sqrt(max(Lam[5, 5], 0.0))
         d[5] = (1.0 - w) * d[5] + w * d_force
         f_int = self._force_integral(f_int, f_des, f_meas, w)
-        F = Lam @ (A_des - jdv) + k * e + d * e_dot
+        # Null-space posture torque; its dynamically consistent projection N^T tau0 = tau0 - J^T Lam J M^-1 tau0
+        # is folded into the task force: J^T F + N^T tau0 = J^T (F - Lam J M^-1 tau0) + tau0.
+        tau0 = g.nullspace_stiffness * (q_nom - q) - g.nullspace_damping * v
+        F = Lam @ (a_des - Minv_JT.T @ tau0) + k * e + d * e_dot
         F[5] += max(f_des, 0.0) + w * f_int
         if g.friction_feedforward > 0.0 and f_meas > 0.0:
-            v_t = V_des[3:5].copy()
+            vx, vy = V_des[3:5].tolist()
             if tangent is not None and g.friction_lag_scale > 0.0:
                 # A lag along the path counts like a desired speed of up to 10 mm/s towards the command.
-                t_T = Rt @ tangent
-                lag = float(t_T @ e[3:6]) / g.friction_lag_scale
-                v_t += 1e-2 * min(max(lag, -1.0), 1.0) * t_T[:2]
-            F[3:5] += (g.friction_feedforward * f_meas / np.sqrt(v_t @ v_t + 1e-6)) * v_t
-        tau = J.T @ F + Cv - tau_g
-        # Null-space posture term, projected with the dynamically consistent projector.
-        tau0 = g.nullspace_stiffness * (q_nom - q) - g.nullspace_damping * v
-        tau += tau0 - J.T @ (Lam @ (Minv_JT.T @ tau0))
-        tau -= self._joint_damping * v
-        return np.clip(tau, -self._limits, self._limits), f_int
+                tx, ty, tz = tcp[3:, n + 3].tolist()
+                ex, ey, ez = e_pos
+                s = 1e-2 * min(max((tx * ex + ty * ey + tz * ez) / g.friction_lag_scale, -1.0), 1.0)
+                vx, vy = vx + s * tx, vy + s * ty
+            scale = g.friction_feedforward * f_meas / math.sqrt(vx * vx + vy * vy + 1e-6)
+            F[3] += scale * vx
+            F[4] += scale * vy
+        tau = J.T @ F + Cv - tau_g + tau0 - self._joint_damping * v
+        np.maximum(tau, self._neg_limits, out=tau)
+        return np.minimum(tau, self._limits, out=tau), f_int
 
 
 class ApproachSupervisor(LeafSystem):

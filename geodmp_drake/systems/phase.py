@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from ..skill import SkillRollout
 from ..timing import PhaseIntegrator
@@ -37,25 +37,21 @@ class GeodesicPhase(LeafSystem):
         self._period = float(period)
         self._start_time = float(start_time)
         self.DeclareVectorInputPort("tcp_pose", 7)
-        # State: sigma, sigma_dot, sigma_ddot, tracking error.
-        state = self.DeclareDiscreteState(4)
+        # State: [sigma, sigma_dot, sigma_ddot] and the tracking error; both outputs are the state itself
+        # (state output ports: evaluated without calling back into Python).
+        self._phase_index = self.DeclareDiscreteState(3)
+        self._error_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-        self.DeclareVectorOutputPort("phase", 3, self._calc_phase, {self.xd_ticket()})
-        self.DeclareVectorOutputPort("tracking_error", 1, self._calc_error, {self.xd_ticket()})
-        self._state_index = state
+        self.DeclareStateOutputPort("phase", self._phase_index)
+        self.DeclareStateOutputPort("tracking_error", self._error_index)
 
     def _update(self, context, discrete_state):
-        x = context.get_discrete_state(self._state_index).get_value()
-        sigma, rate = float(x[0]), float(x[1])
         if context.get_time() < self._start_time - 0.5 * self._period:
             return
+        x = context.get_discrete_state(self._phase_index).get_value()
+        sigma, rate = float(x[0]), float(x[1])
         pose = self.get_input_port(0).Eval(context)
         err = self._rollout.tracking_error(sigma, pose[:3], pose[3:], self._length_scale)
         s, r, a = self._integrator.step(sigma, rate, err, self._period)
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector([s, r, a, err])
-
-    def _calc_phase(self, context, output: BasicVector):
-        output.SetFromVector(context.get_discrete_state(self._state_index).get_value()[:3])
-
-    def _calc_error(self, context, output: BasicVector):
-        output.SetAtIndex(0, context.get_discrete_state(self._state_index).get_value()[3])
+        discrete_state.get_mutable_vector(self._phase_index).SetFromVector([s, r, a])
+        discrete_state.get_mutable_vector(self._error_index).SetAtIndex(0, err)
