@@ -174,3 +174,208 @@ def chamfer_demonstration(rate: float = 100.0, *, seed: int = 0, geometry: Chamf
     q = quat.multiply(dq, q)
     force = force + rng.normal(0.0, force_noise, force.shape)
     return Demonstration(t, pos, q, force)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Free-form panel (the paper's section IV.B surface experiment): :class:`FreeformPanel` is a smooth analytic
+# surface with known height, normal, tool orientation and coating force; :func:`surface_demonstrations` records
+# human-like raster passes of a grinding disc over it.
+# ---------------------------------------------------------------------------------------------------------------
+
+__all__ += ["FreeformPanel", "surface_demonstrations", "DEFAULT_PANEL_POSE"]
+
+# Where the surface scenarios put the panel frame in the robot base frame (panel axes parallel to the base's) [m].
+DEFAULT_PANEL_POSE = (0.55, 0.0, -0.10)
+
+
+@dataclass(frozen=True)
+class FreeformPanel:
+    """A smooth free-form panel ``z = h(x, y)`` with known height, normal, orientation and coating force.
+
+    Panel frame: centred on the panel, z up, axes parallel to the world's; ``origin`` [m] is where that frame sits
+    in the world (robot base) frame.  Every method takes *world* coordinates ``x, y`` [m] (arrays broadcast) and
+    returns world quantities.
+
+    The height is two Gaussian bumps plus a saddle term (panel coordinates ``xi = x - origin_x``,
+    ``eta = y - origin_y``)::
+
+        h = a1 exp(-|(xi, eta) - c1|^2 / (2 s1^2)) + a2 exp(-|(xi, eta) - c2|^2 / (2 s2^2)) + a3 xi eta / (L_x L_y / 4)
+
+    with the defaults a bump of +16 mm, a dip of -12 mm and a +-4 mm saddle: heights from -12 to +15 mm (within
+    +-20 mm), slopes up to 21 deg, second derivatives up to 10 1/m (radius of curvature >= 0.1 m).
+
+    The design tool orientation at a point is the frame whose z axis (into the work) is minus the surface normal and
+    whose x axis is the world x axis projected onto the tangent plane (a demonstrator keeps the grinder's handle
+    the same way round on every pass instead of turning it half a turn at each reversal).
+
+    The coating, and hence the demonstrated normal force, is thicker on the left half (x below the panel centre):
+    ``force_left`` there, ``force_right`` on the right, blended by ``tanh((x - origin_x) / force_blend)``.
+
+    Attributes
+    ----------
+    size_x, size_y : panel extent [m] (200 x 150 mm).
+    origin : panel frame origin in the world frame [m].
+    bumps : ((a [m], cx [m], cy [m], sigma [m]), ...) Gaussian terms in panel coordinates.
+    saddle : amplitude a3 [m] of the saddle term at the panel corners.
+    force_left, force_right : normal force [N] on the left / right half; force_blend : tanh width [m].
+    """
+
+    size_x: float = 0.200
+    size_y: float = 0.150
+    origin: tuple = DEFAULT_PANEL_POSE
+    bumps: tuple = ((0.016, -0.045, 0.015, 0.045), (-0.012, 0.050, -0.025, 0.040))
+    saddle: float = 0.004
+    force_left: float = 20.0
+    force_right: float = 12.0
+    force_blend: float = 0.012
+
+    def _local(self, x, y):
+        o = np.asarray(self.origin, dtype=float)
+        return np.asarray(x, dtype=float) - o[0], np.asarray(y, dtype=float) - o[1]
+
+    def _terms(self, x, y):
+        """Panel-frame height and gradient (h, dh/dx, dh/dy)."""
+        xi, eta = self._local(x, y)
+        k = self.saddle / (0.25 * self.size_x * self.size_y)
+        h = k * xi * eta
+        hx = k * eta
+        hy = k * xi
+        for a, cx, cy, s in self.bumps:
+            g = a * np.exp(-((xi - cx) ** 2 + (eta - cy) ** 2) / (2.0 * s * s))
+            h = h + g
+            hx = hx - g * (xi - cx) / (s * s)
+            hy = hy - g * (eta - cy) / (s * s)
+        return h, hx, hy
+
+    def height(self, x, y) -> np.ndarray:
+        """World z [m] of the surface above ``(x, y)`` (same shape as the broadcast inputs)."""
+        return self._terms(x, y)[0] + float(self.origin[2])
+
+    def point(self, x, y) -> np.ndarray:
+        """Surface points (..., 3) [m] above ``(x, y)``."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        return np.stack([x, y, self.height(x, y)], axis=-1)
+
+    def gradient(self, x, y) -> np.ndarray:
+        """(dz/dx, dz/dy), shape (..., 2) [-]."""
+        _, hx, hy = self._terms(x, y)
+        return np.stack(np.broadcast_arrays(hx, hy), axis=-1)
+
+    def normal(self, x, y) -> np.ndarray:
+        """Unit upward surface normals (..., 3)."""
+        g = self.gradient(x, y)
+        n = np.concatenate([-g, np.ones(g.shape[:-1] + (1,))], axis=-1)
+        return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+    def orientation(self, x, y) -> np.ndarray:
+        """Design tool orientations (..., 4) (w, x, y, z): z axis = -normal, x axis = world x in the tangent plane."""
+        z = -self.normal(x, y)
+        ex = np.array([1.0, 0.0, 0.0])
+        xa = ex - (z @ ex)[..., None] * z
+        xa = xa / np.linalg.norm(xa, axis=-1, keepdims=True)
+        ya = np.cross(z, xa)
+        rot = np.stack([xa, ya, z], axis=-1)
+        shape = rot.shape[:-2]
+        return _rotation_to_quaternion(rot.reshape(-1, 3, 3)).reshape(shape + (4,))
+
+    def force(self, x, y) -> np.ndarray:
+        """Ground-truth normal force [N] at ``(x, y)``: ``force_left`` for x well below the centre, ``force_right``
+        well above, a tanh blend of width ``force_blend`` in between (independent of y)."""
+        xi, eta = self._local(x, y)
+        s = 0.5 * (1.0 + np.tanh(xi / self.force_blend))
+        f = self.force_left + (self.force_right - self.force_left) * s
+        return np.broadcast_to(f, np.broadcast(xi, eta).shape).copy()
+
+    def contains(self, x, y, margin: float = 0.0) -> np.ndarray:
+        """Whether ``(x, y)`` lies on the panel, at least ``margin`` [m] inside its edges."""
+        xi, eta = self._local(x, y)
+        return (np.abs(xi) <= 0.5 * self.size_x - margin) & (np.abs(eta) <= 0.5 * self.size_y - margin)
+
+
+def _pass_progress(n_moving: float, dt: float, rest: float, phase: float, unevenness: float) -> tuple:
+    """Time grid and progress in [0, 1] of one pass: rest, uneven feed with raised-cosine start/stop, rest.
+
+    ``n_moving`` is the nominal moving duration [s]; the speed is ``1 + unevenness sin(2 pi t / 3.1 + phase)``
+    (plus a faster, smaller term), so the actual duration is ``n_moving`` and the feed is uneven within it.
+    """
+    t = np.arange(0.0, 2 * rest + n_moving + 0.5 * dt, dt)
+    tm = np.clip(t - rest, 0.0, n_moving)
+    speed = (1.0 + unevenness * np.sin(2 * np.pi * tm / 3.1 + phase)
+             + 0.4 * unevenness * np.sin(2 * np.pi * tm / 1.3 + 2.0 * phase))
+    ramp = np.clip(np.minimum(tm, n_moving - tm) / 0.6, 0.0, 1.0)
+    speed = speed * (0.5 - 0.5 * np.cos(np.pi * ramp))
+    moving = np.concatenate([[False], np.diff(tm) > 0.0])
+    prog = np.cumsum(np.where(moving, speed, 0.0))
+    return t, prog / prog[-1]
+
+
+def surface_demonstrations(n_passes: int = 10, rate: float = 100.0, *, seed: int = 0,
+                           panel: FreeformPanel | None = None, margin_x: float = 0.010, margin_y: float = 0.0075,
+                           feed_speed: float = 0.02, position_noise: float = 5e-5,
+                           orientation_noise_deg: float = 0.05, force_noise: float = 0.3,
+                           force_drift: float = 0.5, wobble_deg: float = 1.5, yaw_wobble_deg: float = 1.0,
+                           lateral_wander: float = 0.001) -> list[Demonstration]:
+    """Raster passes of a grinding disc over a :class:`FreeformPanel`, one :class:`Demonstration` per pass.
+
+    Pass ``k`` runs along x at ``y_k`` (the passes are evenly spaced from ``margin_y`` inside one long edge to
+    ``margin_y`` inside the other: 15 mm apart with the defaults), from ``margin_x`` inside the left edge to
+    ``margin_x`` inside the right one, in alternating directions.  Each pass is human-like: a rest at both ends,
+    an uneven feed (about +-30 % around ``feed_speed``, a different phase on every pass), a slow lateral wander of
+    +-``lateral_wander``, the tool axis along minus the surface normal with a spatial wobble of ``wobble_deg`` in
+    tilt and ``yaw_wobble_deg`` about the tool axis (sinusoids along x with a random phase per pass), and a normal
+    force following :meth:`FreeformPanel.force` with a slow drift of +-``force_drift`` [N].  The recorded TCP
+    position is the contact point on the surface.  Sensor noise (white, Gaussian) is added last: position
+    ``position_noise`` [m] per axis, orientation ``orientation_noise_deg`` [deg] per axis, force ``force_noise`` [N].
+
+    Ground truth: ``panel.height``, ``panel.normal``, ``panel.orientation`` (without the wobble) and
+    ``panel.force`` (without the drift), at the demonstrated (x, y).
+
+    Parameters
+    ----------
+    n_passes : number of passes (>= 2).
+    rate : sampling rate [Hz].
+    seed : seeds the per-pass phases and the sensor noise (everything is reproducible).
+    panel : the panel (default :class:`FreeformPanel()`).
+    margin_x, margin_y : distance [m] of the raster from the panel edges.
+    feed_speed : mean feed [m/s].
+
+    Returns
+    -------
+    list of ``n_passes`` Demonstrations (t from 0 in each), world frame.
+    """
+    if int(n_passes) != n_passes or n_passes < 2:
+        raise ValueError(f"n_passes: expected an integer >= 2, got {n_passes}")
+    if not np.isfinite(rate) or rate <= 0.0:
+        raise ValueError(f"rate: expected a sampling rate > 0 Hz, got {rate}")
+    if not np.isfinite(feed_speed) or feed_speed <= 0.0:
+        raise ValueError(f"feed_speed: expected a speed > 0 m/s, got {feed_speed}")
+    panel = panel or FreeformPanel()
+    if not (0.0 <= margin_x < 0.5 * panel.size_x and 0.0 <= margin_y < 0.5 * panel.size_y):
+        raise ValueError(f"margin_x/margin_y: expected margins within half the panel size, got {margin_x}, {margin_y}")
+    rng = np.random.default_rng(seed)
+    ox, oy = float(panel.origin[0]), float(panel.origin[1])
+    x0, x1 = ox - 0.5 * panel.size_x + margin_x, ox + 0.5 * panel.size_x - margin_x
+    ys = np.linspace(oy - 0.5 * panel.size_y + margin_y, oy + 0.5 * panel.size_y - margin_y, int(n_passes))
+    travel = x1 - x0
+    demos = []
+    for k, y_k in enumerate(ys):
+        phases = rng.uniform(0.0, 2 * np.pi, 6)
+        t_fine, prog = _pass_progress(travel / feed_speed, 1e-3, 0.3, phases[0], 0.3)
+        t = np.arange(0.0, t_fine[-1], 1.0 / rate)
+        s = np.interp(t, t_fine, prog)
+        x = x0 + s * travel if k % 2 == 0 else x1 - s * travel
+        y = y_k + lateral_wander * np.sin(2 * np.pi * (x - x0) / 0.09 + phases[1])
+        pos = panel.point(x, y)
+        # Spatial wobble in the tool frame: tilt about the tool x and y axes, yaw about the tool axis.
+        tilt = np.deg2rad(wobble_deg)
+        r_tool = np.column_stack([tilt * np.sin(2 * np.pi * (x - x0) / 0.07 + phases[2]),
+                                  tilt * np.sin(2 * np.pi * (x - x0) / 0.11 + phases[3]),
+                                  np.deg2rad(yaw_wobble_deg) * np.sin(2 * np.pi * (x - x0) / 0.13 + phases[4])])
+        q = quat.multiply(panel.orientation(x, y), quat.from_rotation_vector(r_tool))
+        force = panel.force(x, y) + force_drift * np.sin(2 * np.pi * t / 2.7 + phases[5])
+        pos = pos + rng.normal(0.0, position_noise, pos.shape)
+        dq = quat.from_rotation_vector(rng.normal(0.0, np.deg2rad(orientation_noise_deg), (len(t), 3)))
+        q = quat.multiply(dq, q)
+        force = force + rng.normal(0.0, force_noise, force.shape)
+        demos.append(Demonstration(t, pos, q, force))
+    return demos

@@ -1,6 +1,4 @@
 """The learning core on real demonstrations: R-LASA handwriting lifted onto S^3 (../shared/data/r_lasa_uq)."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 from conftest import shared_data_dir

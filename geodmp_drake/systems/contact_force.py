@@ -10,6 +10,9 @@ contacts where the plant fell back to point contact) and reports the force **the
 Inputs: ``contact_results`` (abstract ContactResults, from ``plant.get_contact_results_output_port()``) and
 ``plant_state`` (the plant's full state, from ``plant.get_state_output_port()``), from which the TCP axis is
 computed in a private plant context (cheaper than converting the plant's body-pose list to Python).
+
+With the project's plant config (``use_sampled_output_ports=False``) the contact results at time t are the contact
+solve at the state of time t, i.e. the forces of the step from t to t + h; the plant's step reuses that solve.
 """
 from __future__ import annotations
 
