@@ -260,8 +260,8 @@ def test_workpiece_5mm_lower_stays_stable_and_the_force_recovers(lowered):
     first = tc[np.flatnonzero(contact)[0]]
     # The loss of contact is real: no contact at all during the approach (nominal: first contact at 1.05 s).
     assert first > gd.grinding_start
-    # The tool, force controlled along its axis, travels to the part: first contact 0.083 s after grinding
-    # starts, within 10 % of the desired force for good 0.43 s after it (bound 0.75 s), peak 1.32 x.
+    # The tool, force controlled along its axis, travels to the part: first contact 0.081 s after grinding
+    # starts, within 10 % of the desired force for good 0.42 s after it (bound 0.75 s), peak 1.33 x.
     assert first - gd.grinding_start < 0.3
     assert _recovery_time(L, gd.grinding_start) <= 0.75
     assert L["contact"][tc >= first, 0].max() <= 1.5 * _fast_desired_force(L)[-1]
@@ -380,7 +380,7 @@ def test_held_back_on_the_half_circle_orientation_waits_for_position(held_back, 
     assert err.max() <= 1.25 * scenario.stop_distance
     # Orientation keeps tracking the (waiting) command on the turn (measured max 0.08 deg).
     assert m["orientation_tracking_max_deg"] <= 1.0
-    # The force is kept meanwhile (measured max error 0.48 N).
+    # The force is kept meanwhile (measured max error 0.60 N).
     assert m["contact_fraction"] >= 0.99
     assert m["force_max_abs_error_N"] <= 0.1 * m["demonstrated_mean_force_N"]
 
