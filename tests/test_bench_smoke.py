@@ -64,3 +64,18 @@ def test_simulation_speed_quick(tmp_path):
         assert key in data, key
     # Timing is reported, not asserted (noisy machines); the runs must have simulated and kept contact.
     assert all(r["simulated_s"] > 0 for r in data["runs"])
+
+
+def test_surface_encoding_quick(tmp_path):
+    proc = _run("surface_encoding.py", tmp_path)
+    data = json.loads((tmp_path / "surface_encoding.json").read_text())
+    for key in ("config", "notes", "results", "path", "plots", "environment"):
+        assert key in data, key
+    assert {"least_squares", "lwr", "zero_order"} <= {r["method"] for r in data["results"]}
+    for r in data["results"]:
+        for k in ("height_rmse_mm", "height_max_mm", "orientation_max_deg", "force_rmse_n"):
+            assert isinstance(r[k], float) and r[k] >= 0.0, (k, r)
+    assert data["path"]["path_height_max_mm"] < 3.0 and data["path"]["path_orientation_max_deg"] < 8.0
+    for name in data["plots"]:
+        assert (tmp_path / name).stat().st_size > 10_000
+    assert "least_squares" in proc.stdout
