@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: test demo bench clean
+.PHONY: test demo demo-chamfer demo-surface bench clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -14,14 +14,21 @@ $(VENV)/.installed: pyproject.toml
 test: $(VENV)/.installed
 	$(PY) -m pytest -q
 
-demo: $(VENV)/.installed
+# `make demo` runs both grinding scenarios (about 10 s + 20 s on a 2-core machine); each also has its own target.
+demo: demo-chamfer demo-surface
+
+demo-chamfer: $(VENV)/.installed
 	$(PY) diagrams/chamfer_grinding.py --out $(OUT)/chamfer
+
+demo-surface: $(VENV)/.installed
+	$(PY) diagrams/surface_grinding.py --out $(OUT)/surface
 
 bench: $(VENV)/.installed
 	$(PY) bench/orientation_accuracy.py --out bench/results
 	$(PY) bench/rlasa.py --out bench/results
 	$(PY) bench/speed.py --out bench/results
 	$(PY) bench/simulation_speed.py --out bench/results
+	$(PY) bench/surface_encoding.py --out bench/results
 
 clean:
 	rm -rf $(VENV) $(OUT)

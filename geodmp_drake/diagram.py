@@ -27,25 +27,71 @@ from . import quaternion as quat
 from .demonstration import Demonstration, read_csv
 from .scenario import Scenario
 from .skill import GrindingSkill, SkillRollout
-from .station import Q_NOMINAL_CHAMFER, add_grinding_station, make_station_plant, solve_tcp_ik, solve_tcp_path_ik
-from .synthetic import chamfer_demonstration
+from .station import add_grinding_station, make_station_plant, nominal_posture, solve_tcp_ik, solve_tcp_path_ik
+from .surface import SurfaceModel
+from .synthetic import chamfer_demonstration, surface_demonstrations
 from .systems.impedance_controller import ApproachSupervisor, add_impedance_control
 from .systems.phase import GeodesicPhase
 from .systems.primitives import AlDmpSystem, ForceRbfSystem, GeoDmpSystem
 from .systems.sensors import PostureReference, TcpPoseSensor, ToolPush
 
 __all__ = ["GrindingDiagram", "SimulationResult", "build_grinding_diagram", "simulate", "skill_from_scenario",
-           "demonstration_from_scenario"]
+           "demonstration_from_scenario", "surface_from_scenario"]
 
 
 def demonstration_from_scenario(scenario: Scenario) -> Demonstration:
-    """The scenario's demonstration: the synthetic chamfer at its workpiece position, or a CSV file."""
+    """The demonstration the scenario's skill learns.
+
+    * ``synthetic_chamfer``: the synthetic chamfer pass at the workpiece position;
+    * with ``surface_path`` (``synthetic_surface`` or a CSV): the path from ``surface_path.start`` to ``.goal`` on the
+      surface encoded from the demonstrations (:func:`surface_from_scenario`), timed at ``feed_rate``;
+    * else the single demonstration of the CSV file.
+    """
+    if scenario.surface_path.given or scenario.demonstration == "synthetic_surface":
+        scenario.validate()  # surface_path is required and checked there
+        _, model = surface_from_scenario(scenario)
+        return _surface_path(model, scenario)
     if scenario.demonstration == "synthetic_chamfer":
         return chamfer_demonstration(scenario.demo_rate, seed=scenario.demo_seed, origin=scenario.workpiece_position)
     demos = read_csv(scenario.demonstration)
     if len(demos) != 1:
-        raise ValueError(f"demonstration: expected one demonstration in {scenario.demonstration}, got {len(demos)}")
+        raise ValueError(f"demonstration: expected one demonstration in {scenario.demonstration}, got {len(demos)} "
+                         f"(several demonstrations of a surface need surface_path: {{start: [x, y], goal: [x, y]}})")
     return demos[0]
+
+
+def surface_from_scenario(scenario: Scenario) -> tuple[list[Demonstration], SurfaceModel]:
+    """The demonstrations of a surface scenario and the :class:`~geodmp_drake.surface.SurfaceModel` fitted to them:
+    ``synthetic_surface`` = ``surface_model.passes`` raster passes over the panel at ``workpiece_position``
+    (``demo_rate``, ``demo_seed``), else every demonstration of the CSV file."""
+    enc = scenario.surface_model
+    if scenario.demonstration == "synthetic_surface":
+        demos = surface_demonstrations(enc.passes, scenario.demo_rate, seed=scenario.demo_seed,
+                                       panel=scenario.surface_panel)
+    elif scenario.demonstration == "synthetic_chamfer":
+        raise ValueError("demonstration: expected synthetic_surface or a CSV of surface demonstrations for a surface "
+                         "encoding, got synthetic_chamfer")
+    else:
+        demos = read_csv(scenario.demonstration)
+    try:
+        model = SurfaceModel(grid=tuple(int(n) for n in enc.grid), width=enc.width, radius=enc.radius).fit(demos)
+    except ValueError as exc:
+        raise ValueError(f"surface_model: the demonstrations in {scenario.demonstration} cannot be encoded: {exc}") \
+            from None
+    return demos, model
+
+
+def _surface_path(model: SurfaceModel, scenario: Scenario) -> Demonstration:
+    """``model.path`` between the scenario's surface points; its errors name the scenario fields."""
+    sp = scenario.surface_path
+    try:
+        return model.path(sp.start, sp.goal, feed_rate=scenario.feed_rate)
+    except ValueError as exc:
+        msg = str(exc)
+        for field, name in (("A/B", "surface_path"), ("A", "surface_path.start"), ("B", "surface_path.goal")):
+            if msg.startswith(field + ":"):
+                raise ValueError(name + msg[len(field):]) from None
+        raise ValueError(f"surface_path: {msg}") from None
 
 
 def skill_from_scenario(scenario: Scenario) -> GrindingSkill:
@@ -89,7 +135,7 @@ class SimulationResult:
 def _ik_path(scenario: Scenario, rollout: SkillRollout, n: int = 41):
     """Reachability check of the rollout and the joint path along it (at ``n`` phase values)."""
     st = make_station_plant(scenario.tool, "none")
-    seed = np.asarray(scenario.q_nominal, dtype=float) if scenario.q_nominal else Q_NOMINAL_CHAMFER
+    seed = np.asarray(scenario.q_nominal, dtype=float) if scenario.q_nominal else nominal_posture(scenario.workpiece)
     sig = np.linspace(0.0, 1.0, n)
     s = rollout.sample(sig)
     p0 = s["position"][0] - scenario.approach.offset * quat.tool_axis(s["quaternion"][0])

@@ -11,6 +11,15 @@ Example (``diagrams/chamfer.yaml``)::
     feed_rate: 0.02
     plant_config: {time_step: 0.001, contact_model: hydroelastic_with_fallback,
                    discrete_contact_approximation: lagged, use_sampled_output_ports: false}
+
+Surface grinding (``diagrams/surface.yaml``): the demonstrations encode the surface and the path between two of its
+points is what the skill learns::
+
+    demonstration: synthetic_surface
+    tool: disc
+    workpiece: panel
+    workpiece_position: [0.55, 0.0, -0.10]
+    surface_path: {start: [0.49, -0.04], goal: [0.61, 0.04]}
 """
 
 import dataclasses as dc
@@ -21,10 +30,14 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from .station import default_plant_config
-from .synthetic import DEFAULT_CHAMFER_POSE
+from .synthetic import DEFAULT_CHAMFER_POSE, FreeformPanel
 from .systems.impedance_controller import ImpedanceGains
 
-__all__ = ["Scenario", "ImpedanceGains", "Approach", "Push", "Visualization", "load_scenario", "default_plant_config"]
+__all__ = ["Scenario", "ImpedanceGains", "Approach", "Push", "Visualization", "SurfacePath", "SurfaceEncoding",
+           "SYNTHETIC_DEMONSTRATIONS", "load_scenario", "default_plant_config"]
+
+# Values of ``Scenario.demonstration`` that are generated (anything else is a CSV path).
+SYNTHETIC_DEMONSTRATIONS = ("synthetic_chamfer", "synthetic_surface")
 
 
 @dc.dataclass
@@ -60,13 +73,46 @@ class Visualization:
 
 
 @dc.dataclass
+class SurfacePath:
+    """The grinding path on an encoded surface: from ``start`` to ``goal``, each ``[x, y]`` in the world (robot base)
+    frame [m]; the path's plan view is the straight line between them, lifted onto the encoded surface
+    (:meth:`geodmp_drake.surface.SurfaceModel.path`).  Both empty (the default) = no surface path.  Both points must
+    lie inside the area the demonstrations cover (for ``synthetic_surface``: on the panel)."""
+
+    start: list[float] = dc.field(default_factory=list)
+    goal: list[float] = dc.field(default_factory=list)
+
+    @property
+    def given(self) -> bool:
+        return bool(self.start) or bool(self.goal)
+
+
+@dc.dataclass
+class SurfaceEncoding:
+    """How the demonstrations of a surface scenario are encoded (:class:`geodmp_drake.surface.SurfaceModel`):
+    ``grid`` kernel centres per axis ``[n_x, n_y]``, ``width`` kernel width in centre spacings, ``radius`` [m] of the
+    orientation mean; ``passes`` is the number of raster passes of ``synthetic_surface``
+    (:func:`geodmp_drake.synthetic.surface_demonstrations`)."""
+
+    grid: list[int] = dc.field(default_factory=lambda: [16, 12])
+    width: float = 1.5
+    radius: float = 0.02
+    passes: int = 10
+
+
+@dc.dataclass
 class Scenario:
     """A grinding scenario.
 
-    demonstration : ``synthetic_chamfer`` or the path of a demonstration CSV (relative to the YAML file).
+    demonstration : ``synthetic_chamfer`` (one pass along the chamfer, the skill learns it directly),
+        ``synthetic_surface`` (raster passes over the free-form panel at ``workpiece_position``, encoded as a surface;
+        needs ``surface_path``) or the path of a demonstration CSV (relative to the YAML file): one demonstration,
+        learnt directly, or, with ``surface_path``, any number of them (a ``demo`` column) encoded as a surface.
+    surface_path : start and goal of the grinding path on the encoded surface (see :class:`SurfacePath`); the skill
+        then learns that generated path.  surface_model : the encoding's options (:class:`SurfaceEncoding`).
     demo_rate : sampling rate [Hz] of the synthetic demonstration; demo_seed its noise seed.
     n_basis : basis functions per primitive.
-    tool : ``pen``, ``disc`` or a model path; workpiece : ``chamfer``, ``none`` or a model path.
+    tool : ``pen``, ``disc`` or a model path; workpiece : ``chamfer``, ``panel``, ``none`` or a model path.
     workpiece_position : workpiece frame origin in the robot base frame [m] (as modelled and demonstrated).
     workpiece_error : where the real workpiece is relative to the model [m] (e.g. ``[0, 0, -0.005]``: 5 mm lower).
     feed_rate [m/s], max_angular_rate [rad/s], max_acceleration [m/s^2] : execution of the shared phase.
@@ -78,12 +124,15 @@ class Scenario:
         multiple of the plant step; the controller samples the primitives only at this period, so a faster phase
         would add cost and nothing else.  The paper ran its impedance controller at 125 Hz and its DMPs at 1 kHz;
         here 8 ms destabilizes the force loop on the stiff contact, 4 ms does not).
-    q_nominal : nominal joint posture (7) [rad]; empty = the station's default for the tool.
+    q_nominal : nominal joint posture (7) [rad]; empty = the station's default for the workpiece
+        (:func:`geodmp_drake.station.nominal_posture`).
     gains : the controller's ImpedanceGains; approach, push, visualization : see their classes.
     plant_config : Drake's MultibodyPlantConfig.
     """
 
     demonstration: str = "synthetic_chamfer"
+    surface_path: SurfacePath = dc.field(default_factory=SurfacePath)
+    surface_model: SurfaceEncoding = dc.field(default_factory=SurfaceEncoding)
     demo_rate: float = 100.0
     demo_seed: int = 0
     n_basis: int = 30
@@ -139,7 +188,52 @@ class Scenario:
         dc.replace(self.gains)  # re-runs ImpedanceGains' own checks on the loaded values
         if self.n_basis < 2:
             raise ValueError(f"n_basis: expected an integer >= 2, got {self.n_basis}")
+        self._validate_surface()
         return self
+
+    @property
+    def surface_panel(self) -> "FreeformPanel | None":
+        """The synthetic panel as modelled and demonstrated (at ``workpiece_position``) for ``synthetic_surface``,
+        else None."""
+        if self.demonstration != "synthetic_surface":
+            return None
+        return FreeformPanel(origin=tuple(float(v) for v in self.workpiece_position))
+
+    def _validate_surface(self) -> None:
+        sp, enc = self.surface_path, self.surface_model
+        if not sp.given:
+            if self.demonstration == "synthetic_surface":
+                raise ValueError("surface_path: expected {start: [x, y], goal: [x, y]} [m] with demonstration: "
+                                 "synthetic_surface (the path to grind on the encoded surface), got none")
+            return
+        if self.demonstration == "synthetic_chamfer":
+            raise ValueError("surface_path: expected none with demonstration: synthetic_chamfer (one pass along an "
+                             f"edge encodes no surface), got {dc.asdict(sp)}")
+        points = {}
+        for name in ("start", "goal"):
+            v = getattr(sp, name)
+            if len(v) != 2 or not np.all(np.isfinite(v)):
+                raise ValueError(f"surface_path.{name}: expected 2 finite numbers [x, y] [m], got {v}")
+            points[name] = np.asarray(v, dtype=float)
+        if np.linalg.norm(points["goal"] - points["start"]) < 1e-3:
+            raise ValueError(f"surface_path: expected start and goal at least 1 mm apart, got {sp.start} and {sp.goal}")
+        panel = self.surface_panel
+        if panel is not None:
+            for name, (x, y) in points.items():
+                if not panel.contains(x, y):
+                    o = panel.origin
+                    raise ValueError(f"surface_path.{name}: expected a point on the panel, x in "
+                                     f"[{o[0] - 0.5 * panel.size_x:.4f}, {o[0] + 0.5 * panel.size_x:.4f}] m, y in "
+                                     f"[{o[1] - 0.5 * panel.size_y:.4f}, {o[1] + 0.5 * panel.size_y:.4f}] m, "
+                                     f"got [{x}, {y}]")
+        if len(enc.grid) != 2 or any(n < 2 for n in enc.grid):
+            raise ValueError(f"surface_model.grid: expected 2 integers >= 2, got {enc.grid}")
+        for name in ("width", "radius"):
+            v = getattr(enc, name)
+            if not np.isfinite(v) or v <= 0.0:
+                raise ValueError(f"surface_model.{name}: expected a finite value > 0, got {v}")
+        if enc.passes < 2:
+            raise ValueError(f"surface_model.passes: expected an integer >= 2, got {enc.passes}")
 
 
 def load_scenario(path) -> Scenario:
@@ -155,6 +249,6 @@ def load_scenario(path) -> Scenario:
         scenario.validate()
     except ValueError as exc:
         raise ValueError(f"{path}: {exc}") from None
-    if scenario.demonstration != "synthetic_chamfer" and not Path(scenario.demonstration).is_absolute():
+    if scenario.demonstration not in SYNTHETIC_DEMONSTRATIONS and not Path(scenario.demonstration).is_absolute():
         scenario.demonstration = str((path.parent / scenario.demonstration).resolve())
     return scenario

@@ -15,7 +15,10 @@ Conventions
   (``models/grinding_disc.sdf``, TCP 0.090 m from the flange), or a path to any SDF/URDF that follows the
   same two rules.
 * Workpieces: ``"chamfer"`` (``models/chamfer_workpiece.sdf``, model frame = ``ChamferGeometry``'s workpiece
-  frame), ``"none"``, or a path to any SDF/URDF; its model frame is welded to the world at ``workpiece_pose``.
+  frame), ``"panel"`` (``models/freeform_panel.sdf``, model frame = ``FreeformPanel``'s panel frame, weld it at
+  ``FreeformPanel.origin``), ``"none"``, or a path to any SDF/URDF; its model frame is welded to the world at
+  ``workpiece_pose``.
+* Nominal postures (the IK seed and null-space posture) per workpiece: :func:`nominal_posture`.
 """
 from __future__ import annotations
 
@@ -43,7 +46,9 @@ __all__ = [
     "FLANGE_FRAME",
     "X_FLANGE_TOOL",
     "Q_NOMINAL_CHAMFER",
+    "Q_NOMINAL_PANEL",
     "CHAMFER_REACHABLE_POSE",
+    "nominal_posture",
     "GrindingStation",
     "default_plant_config",
     "add_grinding_station",
@@ -56,7 +61,7 @@ __all__ = [
 MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
 IIWA_MODEL = MODELS_DIR / "iiwa14.urdf"
 TOOL_MODELS = {"pen": MODELS_DIR / "grinding_pen.sdf", "disc": MODELS_DIR / "grinding_disc.sdf"}
-WORKPIECE_MODELS = {"chamfer": MODELS_DIR / "chamfer_workpiece.sdf"}
+WORKPIECE_MODELS = {"chamfer": MODELS_DIR / "chamfer_workpiece.sdf", "panel": MODELS_DIR / "freeform_panel.sdf"}
 FLANGE_FRAME = "iiwa_link_ee_kuka"
 X_FLANGE_TOOL = RigidTransform()
 
@@ -76,6 +81,23 @@ CHAMFER_REACHABLE_POSE = (0.50, 0.0, -0.10)
 #   [-0.61 1.30 -0.26 -1.69 -0.58 0.72 0.99] .. [0.76 1.67 0.08 -0.54 0.82 1.72 2.02]
 # so joint 7 keeps 1.03 rad to its limit; the tightest margins are joint 6 (0.38 rad) and joint 4 (0.40 rad).
 Q_NOMINAL_CHAMFER = np.array([-0.6079, 1.2983, 0.0807, -1.6913, 0.8169, 0.8199, 1.8032])
+
+# Nominal posture for surface grinding with the disc on the free-form panel at DEFAULT_PANEL_POSE = (0.55, 0, -0.10)
+# [rad]: the IK solution with the disc 10 mm above the panel centre in the design orientation (axis along minus the
+# surface normal, tool x along world x), elbow up, wrist flipped (joint 5 near -125 deg, joint 6 negative).  The
+# other wrist branch (joint 5 positive) needs joint 7 near +145 deg and keeps only 0.26 rad to its limit.  Over a
+# raster of the whole demonstrated area (x 0.46-0.64 m, y +-0.0675 m), IK warm-started from here keeps margins of
+#   [2.06 0.43 1.96 0.21 0.93 0.75 1.66] rad
+# to the joint limits; the tight one is the elbow (joint 4 at -1.88 rad) on the near edge, x = 0.46 m.
+Q_NOMINAL_PANEL = np.array([0.3393, 1.4707, -0.6611, -1.2446, -2.1845, -1.1257, -0.6010])
+_NOMINAL_POSTURES = {"chamfer": Q_NOMINAL_CHAMFER, "panel": Q_NOMINAL_PANEL}
+
+
+def nominal_posture(workpiece) -> np.ndarray:
+    """The nominal posture for a workpiece choice: :data:`Q_NOMINAL_PANEL` for ``"panel"``, else
+    :data:`Q_NOMINAL_CHAMFER` (a copy)."""
+    key = workpiece if isinstance(workpiece, str) else None
+    return _NOMINAL_POSTURES.get(key, Q_NOMINAL_CHAMFER).copy()
 
 
 @dataclass(frozen=True)
@@ -177,7 +199,7 @@ def add_grinding_station(builder_or_plant, tool: str | Path = "pen", workpiece: 
     builder_or_plant : a DiagramBuilder (a plant and SceneGraph are created from ``config``, default
         :func:`default_plant_config`) or an existing, not yet finalized MultibodyPlant (``config`` must be None).
     tool : ``"pen"``, ``"disc"`` or a path to a tool model (model frame = flange, frame ``tcp``).
-    workpiece : ``"chamfer"``, ``"none"`` or a path to a workpiece model.
+    workpiece : ``"chamfer"``, ``"panel"``, ``"none"`` or a path to a workpiece model.
     workpiece_pose : pose of the workpiece model frame in the world: RigidTransform, (x, y, z) or
         (x, y, z, qw, qx, qy, qz).  Default :data:`geodmp_drake.synthetic.DEFAULT_CHAMFER_POSE`.
     finalize : finalize the plant (default); pass False to add more models first.

@@ -1,4 +1,5 @@
-"""The shipped models (iiwa14, tools, chamfer workpiece), the station builder and TCP inverse kinematics."""
+"""The shipped models (iiwa14, tools, chamfer workpiece, free-form panel), the station builder and TCP inverse
+kinematics."""
 from __future__ import annotations
 
 import importlib.util
@@ -17,13 +18,14 @@ from geodmp_drake.station import (  # noqa: E402
     CHAMFER_REACHABLE_POSE,
     MODELS_DIR,
     Q_NOMINAL_CHAMFER,
+    Q_NOMINAL_PANEL,
     add_grinding_station,
     joint_limit_margins,
     make_station_plant,
     solve_tcp_ik,
     solve_tcp_path_ik,
 )
-from geodmp_drake.synthetic import ChamferGeometry  # noqa: E402
+from geodmp_drake.synthetic import DEFAULT_PANEL_POSE, ChamferGeometry, FreeformPanel  # noqa: E402
 
 pytestmark = pytest.mark.drake
 
@@ -148,9 +150,8 @@ def test_tool_tip_is_compliant_hydroelastic(tool, modulus):
 
 # ---------------------------------------------------------------------------------------------------- workpiece
 
-def _generator():
-    spec = importlib.util.spec_from_file_location("generate_chamfer_workpiece",
-                                                  MODELS_DIR / "generate_chamfer_workpiece.py")
+def _generator(name: str = "generate_chamfer_workpiece"):
+    spec = importlib.util.spec_from_file_location(name, MODELS_DIR / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -192,6 +193,101 @@ def test_chamfer_tool_path_lies_on_the_bevel():
     assert np.abs(d).max() < 2e-5  # the chord sag of the 64-piece half circle is 12 um
     assert distance([-0.05, 0.0, 0.001]) == pytest.approx(0.001, abs=1e-9)  # above the top face
     assert distance([-0.05, 0.0, -0.015]) < -0.01  # inside the plate
+
+
+# -------------------------------------------------------------------------------------------- free-form panel
+
+def _read_obj(path):
+    vertices, faces = [], []
+    for line in path.read_text().splitlines():
+        if line.startswith("v "):
+            vertices.append([float(v) for v in line.split()[1:]])
+        elif line.startswith("f "):
+            faces.append([int(v) - 1 for v in line.split()[1:]])
+    return np.array(vertices), np.array(faces)
+
+
+@pytest.fixture(scope="module")
+def panel_generator():
+    return _generator("generate_freeform_panel")
+
+
+def test_panel_files_match_the_generator(tmp_path, panel_generator):
+    gen = panel_generator
+    gen.generate(tmp_path)
+    for name in (gen.MESH_NAME, gen.SDF_NAME):
+        assert (tmp_path / name).read_text() == (MODELS_DIR / name).read_text(), name
+
+
+def test_panel_mesh_is_the_surface_within_its_facet_tolerance(panel_generator):
+    """The committed mesh, read back: closed and outward, every top vertex on h(x, y) (to the file's 1 nm digits),
+    and the facets within the stated 0.02 mm of h everywhere (checked on a finer lattice than the generator's)."""
+    gen = panel_generator
+    vertices, faces = _read_obj(MODELS_DIR / gen.MESH_NAME)
+    _generator().check_outward(vertices, faces, "committed panel")
+    panel = gen.panel_frame()
+    assert gen.FACET_TOLERANCE == 2e-5
+    err = gen.top_surface_error(vertices, faces, samples=40)
+    assert err <= gen.FACET_TOLERANCE  # measured 0.0190 mm
+    top = vertices[:, 2] > -gen.THICKNESS + 1e-9
+    np.testing.assert_allclose(vertices[top, 2], panel.height(vertices[top, 0], vertices[top, 1]), atol=2e-9)
+    np.testing.assert_allclose(vertices[~top, 2], -gen.THICKNESS, atol=1e-12)
+    np.testing.assert_allclose(vertices[:, :2].min(axis=0), [-0.5 * panel.size_x, -0.5 * panel.size_y], atol=1e-12)
+    np.testing.assert_allclose(vertices[:, :2].max(axis=0), [0.5 * panel.size_x, 0.5 * panel.size_y], atol=1e-12)
+    assert len(faces) < 5000  # 4600: the contact cost grows with the triangles under the disc (see the generator)
+    # The refinement follows the tolerance: at 1 mm the 12.5 mm base grid (384 triangles) is already enough.
+    assert len(gen.refine_top(panel, 1e-3)[1]) == 2 * 16 * 12
+
+
+def test_panel_generator_rejects_bad_parameters(panel_generator):
+    with pytest.raises(ValueError, match="tolerance"):
+        panel_generator.refine_top(panel_generator.panel_frame(), 0.0)
+    with pytest.raises(ValueError, match="thickness"):
+        panel_generator.build_mesh(None, 1e-3, 0.01)  # above the dip (-12 mm)
+
+
+def test_panel_in_the_station_is_rigid_hydroelastic_at_the_panel_pose():
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, "disc", "panel", DEFAULT_PANEL_POSE)
+    plant = station.plant
+    X = plant.GetFrameByName("panel").CalcPoseInWorld(plant.CreateDefaultContext())
+    np.testing.assert_allclose(X.translation(), DEFAULT_PANEL_POSE)
+    np.testing.assert_allclose(X.rotation().matrix(), np.eye(3))
+    geometries = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("panel"))
+    assert len(geometries) == 1
+    inspector = station.scene_graph.model_inspector()
+    assert inspector.GetShape(geometries[0]).__class__.__name__ == "Mesh"
+    props = inspector.GetProperties(geometries[0], Role.kProximity)
+    assert props.HasGroup("hydroelastic")
+    assert props.GetProperty("material", "coulomb_friction").dynamic_friction() == pytest.approx(0.3)
+
+
+def test_the_disc_touches_the_panel_where_the_surface_is():
+    """The disc in the design orientation over the crest of the bump (convex: it touches at its centre): no contact
+    0.2 mm above the true surface, a few newtons 0.5 mm into it."""
+    from geodmp_drake import quaternion as quat
+
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, "disc", "panel", DEFAULT_PANEL_POSE)
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    plant = station.plant
+    pctx = plant.GetMyMutableContextFromRoot(ctx)
+    ik = make_station_plant("disc")
+    panel = FreeformPanel()
+    x, y = panel.origin[0] - 0.045, panel.origin[1] + 0.015  # the bump's crest
+    q_wxyz = panel.orientation(x, y)
+    forces = []
+    for depth in (-2e-4, 5e-4):
+        target = panel.point(x, y) + depth * quat.tool_axis(q_wxyz)
+        q = solve_tcp_ik(ik.plant, ik.tcp_frame, target, q_wxyz, Q_NOMINAL_PANEL)
+        q = solve_tcp_ik(ik.plant, ik.tcp_frame, target, q_wxyz, q, position_tolerance=3e-6)
+        plant.SetPositions(pctx, station.iiwa, q)
+        results = plant.get_contact_results_output_port().Eval(pctx)
+        forces.append(sum(np.linalg.norm(results.hydroelastic_contact_info(i).F_Ac_W().translational())
+                          for i in range(results.num_hydroelastic_contacts())))
+    assert forces[0] == 0.0
+    assert 1.0 < forces[1] < 20.0  # measured 5.6 N (E 5e5 Pa, radius of curvature 0.13 m)
 
 
 # ------------------------------------------------------------------------------------------------------ station
