@@ -10,20 +10,22 @@ is a grid of :data:`BASE_CELL` (12.5 mm) squares, each split into two right tria
 triangle whose linear interpolation deviates from ``h`` by more than 95 % of ``tolerance`` somewhere (sampled on a
 barycentric lattice of :data:`ERROR_SAMPLES` steps per edge, so that the maximum between the samples stays below
 ``tolerance``) is bisected at its longest edge, together with the neighbour across that edge (newest-vertex
-bisection: no hanging vertices, the triangles stay right triangles of legs 12.5 / sqrt(2)^k mm), until none does.  With the default :data:`FACET_TOLERANCE` = 0.02 mm this gives legs of
-2.2 mm at the crest of the bump and in the dip (curvature up to 10 1/m), 3.1-4.4 mm on most of the panel and
-6-9 mm on its flattest parts: 4273 top triangles (4600 in all), largest deviation 0.019 mm.  A uniform grid needs
-3 mm (6600 top triangles) for the same 0.02 mm; a uniform 5 mm grid deviates by 0.049 mm.
+bisection: no hanging vertices, the triangles stay right triangles of legs 12.5 / sqrt(2)^k mm), until none does.
+With the default :data:`FACET_TOLERANCE` = 0.1 mm this gives legs of 4.4-6.3 mm at the crest of the bump and in the
+dip (curvature up to 10 1/m), 8.8 mm on most of the panel and 12.5 mm on its flattest parts: 868 top triangles
+(1036 in all), largest deviation 0.095 mm.
 
-Why the adaptive mesh: a compliant disc on a rigid mesh makes one contact polygon per piece of a tetrahedron cut by
-a triangle, and the plant step's cost grows with their number.  Measured on the whole ``diagrams/surface.yaml`` run
-(pydrake 1.51.1, the grinding part, per 1 ms step of the full diagram): this mesh 1.88 ms (real-time factor 0.59
-for the run), a uniform 3 mm grid 2.20 ms (0.50), a uniform 5 mm grid 1.67 ms (0.65); the force tracking differed by
-0.03 % between them.
+Why this tolerance: a compliant disc on a rigid mesh makes one contact polygon per piece of a tetrahedron cut by
+a triangle, and the plant step's cost grows with their number (3.5-4 us per polygon here).  Measured on the whole
+``diagrams/surface.yaml`` run (pydrake 1.51.1, the disc's resolution hint 0.02 m): this mesh gives a real-time
+factor of 1.20 (about 100 contact polygons, 0.37 ms per contact query); a 0.02 mm tolerance (4600 triangles) gives
+0.75 (about 240 polygons) and, with the disc's hint at 0.01 m, 0.57 (315 polygons, 1.0 ms per query).  The force
+tracking is the same on all of them (normal-force RMS error 0.93 / 0.86 / 0.88 %): the 30 mm disc spans several
+facets and its compliant pad averages their 0.1 mm.
 
 Usage (from the repository root)::
 
-    python models/generate_freeform_panel.py [--tolerance 2e-5] [--thickness 0.03]
+    python models/generate_freeform_panel.py [--tolerance 1e-4] [--thickness 0.03]
 
 writes ``models/meshes/freeform_panel.obj`` and ``models/freeform_panel.sdf``.  Both files are committed; rerun
 the script whenever ``FreeformPanel``'s defaults change (``tests/test_models.py`` checks that they match).
@@ -47,7 +49,7 @@ from geodmp_drake.synthetic import FreeformPanel  # noqa: E402
 
 MESH_NAME = "meshes/freeform_panel.obj"
 SDF_NAME = "freeform_panel.sdf"
-FACET_TOLERANCE = 2e-5  # [m] largest deviation of the top triangles from h(x, y)
+FACET_TOLERANCE = 1e-4  # [m] largest deviation of the top triangles from h(x, y)
 BASE_CELL = 0.0125  # [m] side of the squares the refinement starts from (rounded to whole cells over the panel)
 ERROR_SAMPLES = 8  # barycentric lattice steps per triangle edge at which the deviation is checked ...
 SAMPLE_MARGIN = 0.95  # ... against this fraction of the tolerance (the maximum may fall between the samples)

@@ -221,20 +221,20 @@ def test_panel_files_match_the_generator(tmp_path, panel_generator):
 
 def test_panel_mesh_is_the_surface_within_its_facet_tolerance(panel_generator):
     """The committed mesh, read back: closed and outward, every top vertex on h(x, y) (to the file's 1 nm digits),
-    and the facets within the stated 0.02 mm of h everywhere (checked on a finer lattice than the generator's)."""
+    and the facets within the stated 0.1 mm of h everywhere (checked on a finer lattice than the generator's)."""
     gen = panel_generator
     vertices, faces = _read_obj(MODELS_DIR / gen.MESH_NAME)
     _generator().check_outward(vertices, faces, "committed panel")
     panel = gen.panel_frame()
-    assert gen.FACET_TOLERANCE == 2e-5
+    assert gen.FACET_TOLERANCE == 1e-4
     err = gen.top_surface_error(vertices, faces, samples=40)
-    assert err <= gen.FACET_TOLERANCE  # measured 0.0190 mm
+    assert err <= gen.FACET_TOLERANCE  # measured 0.095 mm
     top = vertices[:, 2] > -gen.THICKNESS + 1e-9
     np.testing.assert_allclose(vertices[top, 2], panel.height(vertices[top, 0], vertices[top, 1]), atol=2e-9)
     np.testing.assert_allclose(vertices[~top, 2], -gen.THICKNESS, atol=1e-12)
     np.testing.assert_allclose(vertices[:, :2].min(axis=0), [-0.5 * panel.size_x, -0.5 * panel.size_y], atol=1e-12)
     np.testing.assert_allclose(vertices[:, :2].max(axis=0), [0.5 * panel.size_x, 0.5 * panel.size_y], atol=1e-12)
-    assert len(faces) < 5000  # 4600: the contact cost grows with the triangles under the disc (see the generator)
+    assert len(faces) < 1500  # 1036: the contact cost grows with the triangles under the disc (see the generator)
     # The refinement follows the tolerance: at 1 mm the 12.5 mm base grid (384 triangles) is already enough.
     assert len(gen.refine_top(panel, 1e-3)[1]) == 2 * 16 * 12
 
