@@ -376,9 +376,11 @@ def main(argv=None) -> int:
         "baseline_over_no_contact_per_step": per_round("baseline", "no_contact"),
         "contact_cost_us_per_step": {"0.5mm": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
                                      "10N": by["baseline_10N"]["us_per_step"] - by["no_contact"]["us_per_step"]},
-        "python_stack_cost_us_per_step": {"vs_baseline": by["full"]["us_per_step"] - by["baseline"]["us_per_step"],
-                                          "vs_baseline_10N": by["full"]["us_per_step"]
-                                          - by["baseline_10N"]["us_per_step"]},
+        # Not all Python: the full run's 12 N force-controlled contact also costs more than the baselines' (the
+        # burr's contact query alone is ~124 us at its grinding states).
+        "full_minus_baseline_us_per_step": {"vs_baseline": by["full"]["us_per_step"] - by["baseline"]["us_per_step"],
+                                            "vs_baseline_10N": by["full"]["us_per_step"]
+                                            - by["baseline_10N"]["us_per_step"]},
     }
 
     # untimed per-step contact diagnostics of the two pressing baselines, over the full runs' span
@@ -400,9 +402,10 @@ def main(argv=None) -> int:
           f"full / baseline_10N: {ratios['full_over_baseline_10N_per_step']['median']:.2f}x; "
           f"baseline / no_contact: {ratios['baseline_over_no_contact_per_step']['median']:.2f}x")
     print(f"  contact costs {ratios['contact_cost_us_per_step']['0.5mm']:.1f} us/step (0.5 mm) / "
-          f"{ratios['contact_cost_us_per_step']['10N']:.1f} us/step (10 N); the Python stack "
-          f"{ratios['python_stack_cost_us_per_step']['vs_baseline']:.1f} / "
-          f"{ratios['python_stack_cost_us_per_step']['vs_baseline_10N']:.1f} us/step")
+          f"{ratios['contact_cost_us_per_step']['10N']:.1f} us/step (10 N); the full stack costs "
+          f"{ratios['full_minus_baseline_us_per_step']['vs_baseline']:.1f} / "
+          f"{ratios['full_minus_baseline_us_per_step']['vs_baseline_10N']:.1f} us/step more (Python systems and "
+          f"its heavier 12 N contact)")
     print(f"  full RTF {by['full']['rtf']:.2f} (target >= {RTF_TARGET:g}: "
           f"{'met' if by['full']['rtf'] >= RTF_TARGET else 'NOT met'}); build {by['full']['build_s']:.2f} s "
           f"(skill fit {fit_s:.3f} s, baseline IK of {path0['poses']} poses {trajs[PRESS_DEPTH][1]:.1f} s)")
