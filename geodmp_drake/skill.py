@@ -125,18 +125,20 @@ class SkillRollout:
                        length_scale: float) -> float:
         """How far a measured tool pose is behind (> 0) or ahead of (< 0) the rollout at ``sigma`` [m].
 
-        Behind: ``sqrt(lag^2 + (l theta)^2)``, with ``lag`` the position error along the path tangent and
-        ``theta`` the orientation error.  Ahead (the tool passed its command along the path by more than that):
-        minus the lead.  Sideways and tool-axis errors are the controller's business (a tilted tool pressing on a
-        bevel sits a little sideways of the mid-line); they do not desynchronize the primitives."""
+        With ``lag`` the position error along the path tangent (> 0: the tool is behind its command) and ``theta``
+        the orientation error: ``sqrt(lag^2 + (l theta)^2)`` while the tool is behind along the path, and
+        ``l theta - lead`` (``lead = -lag``) while it is ahead: the lead offsets the orientation lag, so the value
+        passes through 0 continuously (a switch between the two measures made the phase rate jump).  Sideways and
+        tool-axis errors are the controller's business (a tilted tool pressing on a bevel sits a little sideways of
+        the mid-line); they do not desynchronize the primitives."""
         s = self.at(sigma)
         tangent = s["dposition"]
         n = float(np.sqrt(tangent @ tangent))
         e = s["position"] - np.asarray(position, dtype=float)
         along = float(e @ tangent) / n if n > 1e-9 else 0.0
         d = min(abs(float(np.dot(quaternion, s["quaternion"]))), 1.0)  # |cos(theta / 2)| of unit quaternions
-        behind = math.hypot(max(along, 0.0), length_scale * 2.0 * math.acos(d))
-        return behind if behind >= -along else along
+        rotation = length_scale * 2.0 * math.acos(d)
+        return math.hypot(along, rotation) if along >= 0.0 else rotation + along
 
     @property
     def translation_rate(self) -> np.ndarray:

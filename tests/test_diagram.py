@@ -380,7 +380,7 @@ def test_held_back_on_the_half_circle_orientation_waits_for_position(held_back, 
     assert err.max() <= 1.25 * scenario.stop_distance
     # Orientation keeps tracking the (waiting) command on the turn (measured max 0.08 deg).
     assert m["orientation_tracking_max_deg"] <= 1.0
-    # The force is kept meanwhile (measured max error 0.60 N).
+    # The force is kept meanwhile (measured max error 0.59 N).
     assert m["contact_fraction"] >= 0.99
     assert m["force_max_abs_error_N"] <= 0.1 * m["demonstrated_mean_force_N"]
 

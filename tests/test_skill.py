@@ -447,3 +447,47 @@ def test_a_pure_translation_demo_keeps_its_orientation(skill):
     r = sk.execute(FEED, 1e-3)
     assert quat.distance(r.quaternion, q0).max() < 1e-9
     np.testing.assert_allclose(r.position[:, 1:], 0.0, atol=1e-12)
+
+
+# --------------------------------------------------------------- tracking error (what phase stopping reads) -------
+
+def _pose_near(ro, sigma, along=0.0, sideways=0.0, angle=0.0):
+    """A tool pose ``along`` [m] ahead of the rollout at ``sigma`` along its tangent (negative: behind), ``sideways``
+    across it, and turned by ``angle`` [rad] about the tool axis."""
+    s = ro.at(sigma)
+    t = s["dposition"] / np.linalg.norm(s["dposition"])
+    side = np.cross(t, quat.tool_axis(s["quaternion"][None])[0])
+    p = s["position"] + along * t + sideways * side / np.linalg.norm(side)
+    q = quat.multiply(s["quaternion"][None], quat.exp(0.5 * angle * np.array([[0.0, 0.0, 1.0]])))[0]
+    return p, q
+
+
+@pytest.mark.parametrize("along, angle, expected", [
+    (-3e-4, 0.0, 3e-4),                     # behind along the path: the lag
+    (0.0, 2e-3, 0.1 * 2e-3),                # turned only: length_scale x angle
+    (-3e-4, 4e-3, np.hypot(3e-4, 4e-4)),    # behind and turned: both
+    (5e-4, 0.0, -5e-4),                     # ahead: minus the lead
+    (5e-4, 2e-3, 2e-4 - 5e-4),              # ahead and turned: the lead offsets the orientation lag
+])
+def test_tracking_error_behind_and_ahead(skill, along, angle, expected):
+    ro = skill.rollout()
+    p, q = _pose_near(ro, 0.3, along=along, angle=angle)
+    assert ro.tracking_error(0.3, p, q, 0.1) == pytest.approx(expected, abs=2e-6)
+
+
+def test_tracking_error_ignores_sideways_offsets(skill):
+    ro = skill.rollout()
+    p, q = _pose_near(ro, 0.3, sideways=2e-3)
+    assert abs(ro.tracking_error(0.3, p, q, 0.1)) < 2e-6
+
+
+def test_tracking_error_is_continuous_from_behind_to_ahead(skill):
+    """Sweeping the tool from 1 mm behind to 1 mm ahead with a fixed 0.3 mm (x l) orientation lag: no jump where
+    the lead overtakes the orientation lag (a switch between two measures there made the phase rate jump)."""
+    ro = skill.rollout()
+    leads = np.linspace(-1e-3, 1e-3, 2001)
+    values = np.array([ro.tracking_error(0.3, *_pose_near(ro, 0.3, along=a, angle=3e-3), 0.1) for a in leads])
+    assert np.abs(np.diff(values)).max() < 2e-6       # 1 um steps of the sweep
+    assert np.all(np.diff(values) < 0.0)              # the further ahead, the smaller
+    zero = leads[np.argmin(np.abs(values))]
+    assert zero == pytest.approx(3e-4, abs=5e-6)     # 0 where the lead equals l x theta
