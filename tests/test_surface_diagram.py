@@ -2,7 +2,7 @@
 runs of the disc on the panel.
 
 The runs are short (the approach ends at ``gd.grinding_start`` = 1.7 s; the whole shipped path is ~10.7 s
-simulated, real-time factor ~0.6): the shipped path's first 1.5 s of grinding (on the left, 20 N half), and a short
+simulated, real-time factor ~1.2): the shipped path's first 1.5 s of grinding (on the left, 20 N half), and a short
 path across the middle of the panel that crosses the force field's step from 20 N to 12 N and is completed.  The
 bounds were set from measured runs (pydrake 1.51.1) with margin; the measured values are given next to each bound.
 """
@@ -26,7 +26,7 @@ from geodmp_drake.diagram import (  # noqa: E402
     surface_from_scenario,
 )
 from geodmp_drake.report import grinding_metrics, write_report  # noqa: E402
-from geodmp_drake.scenario import Scenario, SurfacePath, load_scenario  # noqa: E402
+from geodmp_drake.scenario import Push, Scenario, SurfacePath, load_scenario  # noqa: E402
 from geodmp_drake.systems.impedance_controller import IIWA_EFFORT_LIMITS  # noqa: E402
 
 pytestmark = pytest.mark.drake
@@ -205,3 +205,54 @@ def test_the_disc_crosses_the_force_step_and_completes_the_path(crossing_run, tm
     for name in metrics["plots"]:
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, name
+
+
+# ------------------------------------------------------------------------------------------------ faults -----
+
+def _recovery_time(logs, after: float, band: float = 0.10) -> float:
+    """Time [s] from ``after`` until the measured normal force (1 ms samples) stays within +-band of the desired
+    force (interpolated from the 4 ms log); inf if it is outside the band at the end."""
+    tc, f = logs["t_contact"], logs["contact"][:, 0]
+    f_des = np.interp(tc, logs["t"], logs["desired_force"][:, 0])
+    outside = np.flatnonzero((np.abs(f - f_des) > band * f_des) & (tc >= after))
+    if not len(outside):
+        return 0.0
+    return np.inf if outside[-1] == len(tc) - 1 else float(tc[outside[-1] + 1] - after)
+
+
+def test_panel_5mm_lower_than_modelled_the_disc_finds_it_and_the_force_recovers(scenario, start_run):
+    """The real panel 5 mm below the encoded one: the approach ends in the air, the force-controlled tool travels
+    down to the panel after grinding starts, and the path goes on."""
+    skill = start_run[0].skill
+    gd = build_grinding_diagram(dc.replace(scenario, workpiece_error=[0.0, 0.0, -0.005]), skill)
+    result = simulate(gd, duration=gd.grinding_start + 2.0)
+    _assert_stable(result)
+    L = result.logs
+    tc, contact = L["t_contact"], L["contact"][:, 4] > 0.5
+    first = tc[np.flatnonzero(contact)[0]]
+    # No contact during the approach (nominal: first contact at 0.9 s); measured 0.015 s after grinding starts.
+    assert first > gd.grinding_start - 0.1
+    # Measured: within 10 % of the desired force for good 0.25 s after grinding starts, peak 1.57 x, then in contact
+    # on every step.
+    assert _recovery_time(L, gd.grinding_start) <= 0.6
+    assert L["contact"][tc >= first, 0].max() <= 2.0 * L["desired_force"][-1, 0]
+    assert np.all(contact[tc >= first + 0.05])
+    # The path goes on (measured sigma 0.265 after 2 s, as on the panel 2 mm lower).
+    assert L["phase"][-1, 0] >= 0.2
+
+
+@pytest.mark.parametrize("side", [-1.0, 1.0], ids=["towards -y", "towards +y"])
+def test_a_sudden_sideways_push_on_the_disc_is_rejected(scenario, start_run, side):
+    """30 N across the path for 0.1 s, 0.8 s after grinding starts."""
+    skill = start_run[0].skill
+    start = start_run[0].grinding_start + 0.8
+    gd = build_grinding_diagram(dc.replace(scenario, push=Push(start=start, duration=0.1,
+                                                                 force=[0.0, 30.0 * side, 0.0])), skill)
+    result = simulate(gd, duration=gd.grinding_start + 1.9)
+    _assert_stable(result)
+    L = result.logs
+    # Measured: back within 10 % of the desired force 0.10 s after the push (both sides), contact on every step.
+    assert _recovery_time(L, start + 0.1) <= 0.5
+    assert np.all(L["contact"][L["t_contact"] >= gd.grinding_start, 4] > 0.5)
+    # The path goes on after the push (measured sigma 0.21 / 0.25 at the end).
+    assert L["phase"][-1, 0] >= 0.15
