@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: test demo demo-chamfer demo-surface bench clean
+.PHONY: test demo demo-chamfer demo-surface demo-coverage bench clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -22,6 +22,11 @@ demo-chamfer: $(VENV)/.installed
 
 demo-surface: $(VENV)/.installed
 	$(PY) diagrams/surface_grinding.py --out $(OUT)/surface
+
+# Not part of `make demo`: the paper's 13 fine-grinding passes a1-a7, b1-b6 over the panel, one run each (about
+# 117 s simulated, 105 s on a 2-core machine); PASSES=a or b for one set, QUICK=1 for only the outermost two of each.
+demo-coverage: $(VENV)/.installed
+	$(PY) diagrams/surface_coverage.py --out $(OUT)/surface_coverage --passes $(or $(PASSES),all) $(if $(QUICK),--quick)
 
 bench: $(VENV)/.installed
 	$(PY) bench/orientation_accuracy.py --out bench/results

@@ -24,14 +24,16 @@ control_period: 0.004       # s, controller and phase (a multiple of the 1 ms pl
 #   convex parts, its rim over the concave ones), so dF/dd along this path is 1.8e4-9.4e4 N/m at 12-20 N, not the
 #   flat-on-flat 2e5 of the disc's tuning note.  With 2e5 the force lagged the approach ramp by ~6 N, the integral
 #   wound up and the first contact peaked at 1.30x the set point; with 5e4: 1.08x.
-# * translational_stiffness 5000 N/m: entering a concave area the disc's leading rim digs in and plows (up to
+# * translational_stiffness 8000 N/m: entering a concave area the disc's leading rim digs in and plows (up to
 #   ~1 N beyond friction).  At 2000 N/m the 0.4 mm stop distance left 0.8 N of spring to overcome it: the tool
-#   stalled at x = 0.556 m (phase stopping held the command, path not completed).
+#   stalled at x = 0.556 m (phase stopping held the command, path not completed).  5000 N/m completes this path
+#   but not coverage pass b4 (diagrams/surface_coverage.py: it crawls at 2 % of the feed in the dip, stopped at
+#   sigma 0.84); 8000 N/m completes all 13 passes.
 # * rotational_stiffness 400 N m/rad: the rim contact's moments tilted the disc 0.19 deg from its command at
 #   150 N m/rad, which is 0.33 mm of the phase's pose error (length_scale 0.1 m/rad) and held the feed to a third.
 gains:
   contact_stiffness: 5.0e4
-  translational_stiffness: 5000.0
+  translational_stiffness: 8000.0
   rotational_stiffness: 400.0
 approach:
   close_time: 1.0
