@@ -167,11 +167,11 @@ def test_the_disc_keeps_contact_and_tracks_the_force_at_the_start(start_run):
     gd, result = start_run
     _assert_stable(result)
     m = grinding_metrics(result, gd)
-    # Measured: contact on 100 % of the 1 ms steps, force RMS 0.96 % (max 0.58 N), first-contact peak 1.08x.
+    # Measured: contact on 100 % of the 1 ms steps, force RMS 0.97 % (max 0.61 N), first-contact peak 1.08x.
     assert m["contact_fraction"] >= 0.99
     assert m["force_rms_error_pct"] <= 5.0
     assert m["first_contact_peak_ratio"] <= 1.5
-    # Measured: tangential 0.31 mm, orientation tracking 0.07 deg, 1.56 deg against the design orientation (the
+    # Measured: tangential 0.20 mm, orientation tracking 0.07 deg, 1.56 deg against the design orientation (the
     # encoded orientation field averages the demonstrator's wobble); the paper has < 8 deg against the design.
     assert m["tangential_error_max_mm"] <= 1.0
     assert m["orientation_tracking_max_deg"] <= 0.5
@@ -188,7 +188,7 @@ def test_the_disc_crosses_the_force_step_and_completes_the_path(crossing_run, tm
     m = grinding_metrics(result, gd)
     assert m["path_completed"]
     assert m["contact_fraction"] >= 0.99  # measured 1.0
-    assert m["force_rms_error_pct"] <= 5.0  # measured 0.91 %
+    assert m["force_rms_error_pct"] <= 5.0  # measured 1.04 %
     assert m["force_field_rms_error_pct"] <= 10.0  # against the true field, measured 2.5 %
     # The step is in the measured force: 20 N on the left of x = 0.55 m, 12 N on the right (the blend is 12 mm
     # wide, the path ends 25 mm right of it: measured 18.5 and 12.1 N within 10 mm of its ends).
