@@ -88,9 +88,9 @@ def plan_passes(model, scenario, sets: str, quick: bool, margin: float) -> list[
     return passes
 
 
-def run_pass(scenario, pas: dict) -> tuple[dict, dict | None]:
-    """Simulate one pass; returns its metrics (or its error) and the measured track (x, y, force) of its grinding
-    window (None if it could not run)."""
+def run_pass(scenario, pas: dict, model) -> tuple[dict, dict | None]:
+    """Simulate one pass, planned on the scenario's encoded surface ``model``; returns its metrics (or its error) and
+    the measured track (x, y, force) of its grinding window (None if it could not run)."""
     from geodmp_drake.diagram import build_grinding_diagram, simulate, skill_from_scenario
     from geodmp_drake.report import grinding_metrics, true_panel
     from geodmp_drake.scenario import SurfacePath
@@ -98,7 +98,7 @@ def run_pass(scenario, pas: dict) -> tuple[dict, dict | None]:
     sc = dc.replace(scenario, surface_path=SurfacePath(start=pas["start"], goal=pas["goal"]))
     t0 = time.perf_counter()
     try:
-        gd = build_grinding_diagram(sc, skill_from_scenario(sc))
+        gd = build_grinding_diagram(sc, skill_from_scenario(sc, model))
         result = simulate(gd)
         m = grinding_metrics(result, gd)
     except ValueError as exc:  # unreachable path, diverged controller, no grinding phase
@@ -291,7 +291,7 @@ def main(argv=None) -> int:
     for pas in passes:
         print(f"{pas['name']}: ({pas['start'][0]:.4f}, {pas['start'][1]:.4f}) -> ({pas['goal'][0]:.4f}, "
               f"{pas['goal'][1]:.4f}) m ...", flush=True)
-        m, tr = run_pass(scenario, pas)
+        m, tr = run_pass(scenario, pas, model)
         runs.append(m)
         tracks.append(tr)
     panel = scenario.surface_panel

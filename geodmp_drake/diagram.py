@@ -39,17 +39,20 @@ __all__ = ["GrindingDiagram", "SimulationResult", "build_grinding_diagram", "sim
            "demonstration_from_scenario", "surface_from_scenario"]
 
 
-def demonstration_from_scenario(scenario: Scenario) -> Demonstration:
+def demonstration_from_scenario(scenario: Scenario, surface: SurfaceModel | None = None) -> Demonstration:
     """The demonstration the scenario's skill learns.
 
     * ``synthetic_chamfer``: the synthetic chamfer pass at the workpiece position;
     * with ``surface_path`` (``synthetic_surface`` or a CSV): the path from ``surface_path.start`` to ``.goal`` on the
       surface encoded from the demonstrations (:func:`surface_from_scenario`), timed at ``feed_rate``;
     * else the single demonstration of the CSV file.
+
+    ``surface``: the scenario's surface already encoded (:func:`surface_from_scenario`), to plan several paths on
+    one encoding; None encodes it here.
     """
     if scenario.surface_path.given or scenario.demonstration == "synthetic_surface":
         scenario.validate()  # surface_path is required and checked there
-        _, model = surface_from_scenario(scenario)
+        model = surface if surface is not None else surface_from_scenario(scenario)[1]
         return _surface_path(model, scenario)
     if scenario.demonstration == "synthetic_chamfer":
         return chamfer_demonstration(scenario.demo_rate, seed=scenario.demo_seed, origin=scenario.workpiece_position)
@@ -94,8 +97,10 @@ def _surface_path(model: SurfaceModel, scenario: Scenario) -> Demonstration:
         raise ValueError(f"surface_path: {msg}") from None
 
 
-def skill_from_scenario(scenario: Scenario) -> GrindingSkill:
-    return GrindingSkill(scenario.n_basis, length_scale=scenario.length_scale).fit(demonstration_from_scenario(scenario))
+def skill_from_scenario(scenario: Scenario, surface: SurfaceModel | None = None) -> GrindingSkill:
+    """The skill fitted to :func:`demonstration_from_scenario` (``surface``: see there)."""
+    return GrindingSkill(scenario.n_basis, length_scale=scenario.length_scale).fit(
+        demonstration_from_scenario(scenario, surface))
 
 
 @dataclass

@@ -7,7 +7,10 @@ Workpiece frame: z up, top face at z = 0, centre of the half circle at the origi
 :func:`chamfer_demonstration` is a human-like demonstration of grinding that chamfer: the pen on the bevel
 mid-line with its axis along the inward bevel normal (45 deg to the top face), an uneven feed speed with a
 pause, a small wobble of the tilt that depends on the position along the edge (so it is spatial, not temporal),
-sensor noise, and a normal force that is higher on the curve.  Everything is seeded.
+sensor noise, and a normal force that is higher on the curve.
+
+:class:`FreeformPanel` is a smooth free-form panel with known height, normal, design orientation and coating force
+(section IV.B), and :func:`surface_demonstrations` are raster grinding passes over it.  Everything is seeded.
 """
 from __future__ import annotations
 
@@ -18,7 +21,8 @@ import numpy as np
 from . import quaternion as quat
 from .demonstration import Demonstration
 
-__all__ = ["ChamferGeometry", "chamfer_demonstration", "DEFAULT_CHAMFER_POSE"]
+__all__ = ["ChamferGeometry", "chamfer_demonstration", "DEFAULT_CHAMFER_POSE", "FreeformPanel", "surface_demonstrations",
+           "DEFAULT_PANEL_POSE"]
 
 # Where the default scenarios put the workpiece frame in the robot base frame (x forward, z up) [m].
 DEFAULT_CHAMFER_POSE = (0.50, 0.0, -0.10)
@@ -182,7 +186,6 @@ def chamfer_demonstration(rate: float = 100.0, *, seed: int = 0, geometry: Chamf
 # human-like raster passes of a grinding disc over it.
 # ---------------------------------------------------------------------------------------------------------------
 
-__all__ += ["FreeformPanel", "surface_demonstrations", "DEFAULT_PANEL_POSE"]
 
 # Where the surface scenarios put the panel frame in the robot base frame (panel axes parallel to the base's) [m].
 DEFAULT_PANEL_POSE = (0.55, 0.0, -0.10)

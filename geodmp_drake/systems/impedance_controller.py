@@ -430,23 +430,26 @@ class ApproachSupervisor(LeafSystem):
             start, travel = self._standoff, -(self._standoff + self._preload)
         return start + travel * s, travel * ds / T, travel * dds / T ** 2
 
-    def _axis(self, context) -> np.ndarray:
-        return quaternion_to_rotation(self._in["reference_pose"].Eval(context)[3:])[:, 2]
+    def _shifted(self, context, output: BasicVector, port: str, order: int, rows: slice) -> None:
+        """``port``'s value with the back-off's ``order``-th time derivative along -z of the reference orientation
+        subtracted from ``rows``; passed through unchanged once the back-off is over (no axis computed)."""
+        value = self._in[port].Eval(context)
+        offset = self._backoff(context.get_time())[order]
+        if offset == 0.0:
+            output.SetFromVector(value)
+            return
+        value = value.copy()
+        value[rows] -= offset * quaternion_to_rotation(self._in["reference_pose"].Eval(context)[3:])[:, 2]
+        output.SetFromVector(value)
 
     def _calc_pose(self, context, output: BasicVector) -> None:
-        pose = self._in["reference_pose"].Eval(context).copy()
-        pose[:3] -= self._backoff(context.get_time())[0] * self._axis(context)
-        output.SetFromVector(pose)
+        self._shifted(context, output, "reference_pose", 0, slice(0, 3))
 
     def _calc_velocity(self, context, output: BasicVector) -> None:
-        vel = self._in["reference_velocity"].Eval(context).copy()
-        vel[3:] -= self._backoff(context.get_time())[1] * self._axis(context)
-        output.SetFromVector(vel)
+        self._shifted(context, output, "reference_velocity", 1, slice(3, 6))
 
     def _calc_acceleration(self, context, output: BasicVector) -> None:
-        acc = self._in["reference_acceleration"].Eval(context).copy()
-        acc[3:] -= self._backoff(context.get_time())[2] * self._axis(context)
-        output.SetFromVector(acc)
+        self._shifted(context, output, "reference_acceleration", 2, slice(3, 6))
 
     def _calc_force(self, context, output: BasicVector) -> None:
         t = context.get_time()
