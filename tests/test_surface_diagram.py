@@ -98,6 +98,14 @@ def test_the_demonstration_is_the_path_generated_on_the_encoded_surface(scenario
     assert np.abs(ro.position[:, 2] - panel.height(ro.position[:, 0], ro.position[:, 1])).max() < 1e-4
 
 
+def test_a_given_encoding_gives_the_same_path_as_encoding_again(scenario):
+    """Several paths can be planned on one encoding (the coverage passes do): same demonstration as re-encoding."""
+    _, model = surface_from_scenario(scenario)
+    again, reused = demonstration_from_scenario(scenario), demonstration_from_scenario(scenario, model)
+    for name in ("t", "position", "quaternion", "force"):
+        np.testing.assert_array_equal(getattr(reused, name), getattr(again, name), err_msg=name)
+
+
 def test_a_csv_of_several_demonstrations_with_a_surface_path_works_the_same(scenario, tmp_path):
     demos, _ = surface_from_scenario(scenario)
     csv = tmp_path / "passes.csv"
