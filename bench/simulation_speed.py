@@ -195,17 +195,18 @@ def run_baseline(b: dict, duration: float, *, probe: bool = True) -> dict:
     b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(ctx), b["station"].iiwa, b["q_start"])
     sim.Initialize()
     steps = int(round(duration / PROBE_PERIOD)) if probe else 1
-    wall, probes = 0.0, []
+    wall, cpu, probes = 0.0, 0.0, []
     gc.collect()
     for k in range(1, steps + 1):
         t_target = duration if k == steps else k * PROBE_PERIOD
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         sim.AdvanceTo(t_target)
         wall += time.perf_counter() - t0
+        cpu += time.thread_time() - c0
         if probe:
             probes.append((ctx.get_time(), *contact_probe(b, ctx)))
     integ = sim.get_integrator()
-    out = {"simulated_s": float(ctx.get_time()), "wall_s": wall, "simulator_steps": int(sim.get_num_steps_taken()),
+    out = {"simulated_s": float(ctx.get_time()), "wall_s": wall, "cpu_s": cpu, "simulator_steps": int(sim.get_num_steps_taken()),
            "integrator_steps": int(integ.get_num_steps_taken()),
            "derivative_evaluations": int(integ.get_num_derivative_evaluations()), "ctx": ctx}
     if probe:
@@ -360,7 +361,7 @@ def main(argv=None) -> int:
         res = simulate(gd, QUICK_DURATION) if args.quick else simulate(gd)
         span = res.simulated
         full = {"round": rnd, "config": "full", "load_avg": la, "build_s": build_s, "simulated_s": span,
-                "wall_s": res.wall}
+                "wall_s": res.wall, "cpu_s": res.cpu}
         try:
             m = grinding_metrics(res, gd)
             full["contact_fraction_grinding"] = m["contact_fraction"]
@@ -393,6 +394,7 @@ def main(argv=None) -> int:
     for r in runs:
         r["rtf"] = r["simulated_s"] / r["wall_s"]
         r["us_per_step"] = 1e6 * r["wall_s"] / (r["simulated_s"] / dt)
+        r["cpu_us_per_step"] = 1e6 * r["cpu_s"] / (r["simulated_s"] / dt)
 
     def med(config, key):
         vals = [r[key] for r in runs if r["config"] == config and r.get(key) is not None]
@@ -407,23 +409,28 @@ def main(argv=None) -> int:
                         "build_s": med(config, "build_s"), "wall_s": med(config, "wall_s"),
                         "rtf": med(config, "rtf"), "rtf_min": min(r["rtf"] for r in rs),
                         "rtf_max": max(r["rtf"] for r in rs), "us_per_step": med(config, "us_per_step"),
+                        "cpu_us_per_step": med(config, "cpu_us_per_step"),
                         "contact_fraction": float(np.median([c["contact_fraction"] for c in cs])),
                         "normal_force_mean_N": float(np.median([c["normal_force_mean_N"] for c in cs]))})
     by = {s["config"]: s for s in summary}
     rounds = sorted({r["round"] for r in runs})
 
-    def per_round(a, b_):  # ratios within a round (closest in time), then their median
+    def per_round(a, b_, key="us_per_step"):  # ratios within a round (closest in time), then their median
         vals = []
         for k in rounds:
             ra = next(r for r in runs if r["round"] == k and r["config"] == a)
             rb = next(r for r in runs if r["round"] == k and r["config"] == b_)
-            vals.append(ra["us_per_step"] / rb["us_per_step"])
+            vals.append(ra[key] / rb[key])
         return {"median": float(np.median(vals)), "rounds": vals}
 
     ratios = {
         "full_over_baseline_per_step": per_round("full", "baseline"),
         "full_over_baseline_matched_per_step": per_round("full", "baseline_matched"),
         "baseline_over_no_contact_per_step": per_round("baseline", "no_contact"),
+        # the same ratios on thread CPU time (time.thread_time over the same spans): what each run cost this
+        # process; on a shared machine wall time also counts the time other processes held the cores
+        "full_over_baseline_per_step_cpu": per_round("full", "baseline", "cpu_us_per_step"),
+        "full_over_baseline_matched_per_step_cpu": per_round("full", "baseline_matched", "cpu_us_per_step"),
         "contact_cost_us_per_step": {"0.5mm": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
                                      "matched": by["baseline_matched"]["us_per_step"]
                                      - by["no_contact"]["us_per_step"]},
@@ -444,7 +451,7 @@ def main(argv=None) -> int:
     cols = [("config", "config", ""), ("repeats", "n", "d"), ("simulated_s", "sim [s]", ".2f"),
             ("build_s", "build [s]", ".3f"), ("wall_s", "wall [s]", ".2f"), ("rtf", "RTF", ".2f"),
             ("rtf_min", "RTF min", ".2f"), ("rtf_max", "RTF max", ".2f"), ("us_per_step", "us/step", ".1f"),
-            ("contact_fraction", "contact", ".3f"), ("normal_force_mean_N", "F_n [N]", ".2f")]
+            ("cpu_us_per_step", "CPU us/step", ".1f"), ("contact_fraction", "contact", ".3f"), ("normal_force_mean_N", "F_n [N]", ".2f")]
     print(f"\nSimulation speed (medians of {repeats} interleaved rounds; plant step {1e3 * dt:g} ms; load average "
           f"{load['start']} at start, {load['end_of_timed_rounds']} after the timed rounds)")
     print(C.table(summary, cols))
@@ -457,6 +464,9 @@ def main(argv=None) -> int:
           f"{ratios['full_minus_baseline_us_per_step']['vs_baseline']:.1f} / "
           f"{ratios['full_minus_baseline_us_per_step']['vs_baseline_matched']:.1f} us/step more (Python systems and "
           f"its heavier 12 N contact)")
+    rc, rcm = ratios["full_over_baseline_per_step_cpu"], ratios["full_over_baseline_matched_per_step_cpu"]
+    print(f"  on thread CPU time: full / baseline {rc['median']:.2f}x (rounds {[round(v, 2) for v in rc['rounds']]}); "
+          f"full / baseline_matched {rcm['median']:.2f}x (rounds {[round(v, 2) for v in rcm['rounds']]})")
     rm = ratios["full_over_baseline_matched_per_step"]["median"]
     print(f"  target full / baseline_matched <= {RATIO_TARGET:g}: {'met' if rm <= RATIO_TARGET else 'NOT met'} "
           f"({rm:.2f}x; baseline_matched kp {calibration['kp']:.0f}: {calibration['force_at_kp_N']:.2f} N, "
@@ -501,7 +511,10 @@ def main(argv=None) -> int:
         "targets": {"full_rtf_ge_2": {"rtf": by["full"]["rtf"], "met": by["full"]["rtf"] >= RTF_TARGET},
                     "full_over_baseline_matched_le_1.3": {
                         "ratio": ratios["full_over_baseline_matched_per_step"]["median"],
-                        "met": ratios["full_over_baseline_matched_per_step"]["median"] <= RATIO_TARGET}},
+                        "met": ratios["full_over_baseline_matched_per_step"]["median"] <= RATIO_TARGET},
+                    "full_over_baseline_matched_le_1.3_cpu": {
+                        "ratio": ratios["full_over_baseline_matched_per_step_cpu"]["median"],
+                        "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET}},
         "baseline_diagnostics": diagnostics,
         "runs": runs,
         "notes": [

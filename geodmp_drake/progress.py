@@ -2,7 +2,8 @@
 reached and the real-time factor so far.
 
     progress = SimulationProgress(duration, phase=lambda: float(port.Eval(ctx)[0]))
-    simulator.set_monitor(progress.monitor)      # called after every simulator step; cheap between redraws
+    if progress.shown:                           # not on a pipe or in a log: no Python call per step then
+        simulator.set_monitor(progress.monitor)  # called after every simulator step; cheap between redraws
     ...
     progress.close()
 
@@ -42,6 +43,12 @@ class SimulationProgress:
         self._wall0 = None
         self._next = 0.0
         self.last = {}
+
+    @property
+    def shown(self) -> bool:
+        """Whether the bar can appear at all (False when disabled, e.g. the output is not a terminal): without it
+        the simulator needs no monitor, which would be a Python call on every step."""
+        return not self._bar.disable
 
     def monitor(self, context):
         """For ``Simulator.set_monitor``: draw at most once per ``redraw`` simulated seconds."""

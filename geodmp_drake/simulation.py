@@ -27,13 +27,16 @@ class SimulationResult:
     """Logs as arrays (one entry per logger, shape (T, n), sampled at ``t``; ``contact`` at ``t_contact``), the
     simulated and wall-clock time (the simulator's and the logs' conversion to these arrays) and the real-time
     factor; ``final_sigma`` is the phase's state at the end (the
-    phase log lags the state by up to one control period)."""
+    phase log lags the state by up to one control period); ``cpu``: the thread CPU time [s] of the same span as
+    ``wall`` (``time.thread_time``: what the run cost this process, less sensitive than ``wall`` to other work on a
+    shared machine)."""
 
     logs: dict
     simulated: float
     wall: float
     html: str | None = None
     final_sigma: float = float("nan")
+    cpu: float = float("nan")
 
     @property
     def real_time_factor(self) -> float:
@@ -78,9 +81,10 @@ def simulate(gd, duration: float | None = None, *, record: bool = False,
         return float(phase.GetOutputPort("phase").Eval(phase_ctx)[0])
 
     progress = SimulationProgress(duration, sigma)
-    sim.set_monitor(progress.monitor)
+    if progress.shown:  # a Python call on every step: only when the bar can be drawn
+        sim.set_monitor(progress.monitor)
     advance = sim.AdvanceTo if hook is None else _hooked(sim, ctx, *hook)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     advance(duration)
     if not fixed:
         limit = duration * (1.0 + max_extension)
@@ -100,7 +104,7 @@ def simulate(gd, duration: float | None = None, *, record: bool = False,
         logs.setdefault(key, log.sample_times().copy())
     for name, convert in (getattr(gd, "log_conversions", None) or {}).items():
         logs[name] = convert(logs[name])  # part of the run: inside the wall time
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
     progress.close()
     html = None
     if record and gd.meshcat is not None:
@@ -110,7 +114,7 @@ def simulate(gd, duration: float | None = None, *, record: bool = False,
     for name, arr in logs.items():
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"simulation: the log {name!r} holds non-finite values (the controller diverged)")
-    return SimulationResult(logs, float(ctx.get_time()), wall, html, sigma())
+    return SimulationResult(logs, float(ctx.get_time()), wall, html, sigma(), cpu)
 
 
 def _hooked(sim, ctx, period: float, fn):

@@ -27,11 +27,15 @@ class ApproachSupervisor(LeafSystem):
         self._t_end = self._profile.grinding_start_time
         self._in = {name: self.DeclareVectorInputPort(name, size) for name, size in (
             ("reference_pose", 7), ("reference_velocity", 6), ("reference_acceleration", 6), ("reference_force", 1))}
-        self.DeclareVectorOutputPort("desired_pose", 7, self._calc_pose)
-        self.DeclareVectorOutputPort("desired_velocity", 6, self._calc_velocity)
-        self.DeclareVectorOutputPort("desired_acceleration", 6, self._calc_acceleration)
-        self.DeclareVectorOutputPort("desired_force", 1, self._calc_force)
-        self.DeclareVectorOutputPort("grinding", 1, self._calc_grinding)
+        # Each output depends on time and on the inputs it reads, nothing else: a plant step does not invalidate
+        # them (Drake's default, every source, would notify them and their readers on every state change).
+        t, pose = self.time_ticket(), self._in["reference_pose"].ticket()
+        for name, size, calc, port in (("desired_pose", 7, self._calc_pose, "reference_pose"),
+                                       ("desired_velocity", 6, self._calc_velocity, "reference_velocity"),
+                                       ("desired_acceleration", 6, self._calc_acceleration, "reference_acceleration"),
+                                       ("desired_force", 1, self._calc_force, "reference_force")):
+            self.DeclareVectorOutputPort(name, size, calc, {t, pose, self._in[port].ticket()})
+        self.DeclareVectorOutputPort("grinding", 1, self._calc_grinding, {t})
 
     @property
     def profile(self) -> ApproachProfile:

@@ -78,6 +78,6 @@ class GeodesicPhase(LeafSystem):
         scale = float(self._rate_scale.Eval(context)[0]) if self._rate_scale.HasValue(context) else 1.0
         s, r, a = self._integrator.step(sigma, rate, err, self._period, lag, rate_scale=scale, speed_ratio=ratio)
         lag, slowed_for = self._integrator.accept_lag(lag, slowed_for, err, self._period)
-        discrete_state.get_mutable_vector(self._phase_index).SetFromVector([s, r, a])
-        discrete_state.get_mutable_vector(self._error_index).SetAtIndex(0, err)
-        discrete_state.get_mutable_vector(self._lag_index).SetFromVector([lag, slowed_for])
+        discrete_state.set_value(self._phase_index, np.array([s, r, a]))
+        discrete_state.set_value(self._error_index, np.array([err]))
+        discrete_state.set_value(self._lag_index, np.array([lag, slowed_for]))

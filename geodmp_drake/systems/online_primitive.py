@@ -115,7 +115,7 @@ class OnlinePrimitiveSystem(LeafSystem):
             self._last_refusal = message
 
     def _frame_correction(self, f, t: float):
-        if self._frame is None or not f.any():  # no workpiece measured yet: the model's frame
+        if self._frame is None or not any(f.tolist()):  # no workpiece measured yet: the model's frame
             return None
         return self._frame.at(f, t)
 
@@ -150,4 +150,4 @@ class OnlinePrimitiveSystem(LeafSystem):
         # the outputs hold from the next control instant on
         t_out = t - self._offset + self._period
         for index, value in zip(self._out, self._compute(x, f, ph, t_out)):
-            discrete_state.get_mutable_vector(index).SetFromVector(value)
+            discrete_state.set_value(index, np.asarray(value, dtype=float))  # an array converts faster than a list
