@@ -9,7 +9,8 @@ contacts where the plant fell back to point contact) and reports the force **the
 
 Inputs: ``contact_results`` (abstract ContactResults, from ``plant.get_contact_results_output_port()``) and
 ``plant_state`` (the plant's full state, from ``plant.get_state_output_port()``), from which the TCP axis is
-computed in a private plant context (cheaper than converting the plant's body-pose list to Python).
+computed in the plant's shared private context (cheaper than converting the plant's body-pose list to Python;
+:mod:`geodmp_drake.systems.plant_state_context`).
 
 With the project's plant config (``use_sampled_output_ports=False``) the contact results at time t are the contact
 solve at the state of time t, i.e. the forces of the step from t to t + h; the plant's step reuses that solve.
@@ -20,6 +21,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import LeafSystem
+
+from .plant_state_context import shared_state_context
 
 __all__ = ["ToolContactForce", "tool_force_from_contact_results"]
 
@@ -76,7 +79,7 @@ class ToolContactForce(LeafSystem):
         if tcp_frame is None or not hasattr(tcp_frame, "body"):
             raise ValueError(f"tcp_frame: expected a Frame of the plant, got {tcp_frame!r}")
         body = tcp_frame.body()
-        self._plant, self._frame, self._ctx = plant, tcp_frame, plant.CreateDefaultContext()
+        self._frame, self._state_ctx = tcp_frame, shared_state_context(plant)
         self._tool_body_index = body.index()
         self._tool_geometries = frozenset(plant.GetCollisionGeometriesForBody(body))
         if not self._tool_geometries:
@@ -98,8 +101,8 @@ class ToolContactForce(LeafSystem):
 
     def _axis(self, context) -> list:
         """The TCP z axis in world as three floats."""
-        self._plant.SetPositionsAndVelocities(self._ctx, self._state_port.Eval(context))
-        R = self._frame.CalcRotationMatrixInWorld(self._ctx)  # col() is a view: R must outlive it
+        # col() is a view: R must outlive it.
+        R = self._frame.CalcRotationMatrixInWorld(self._state_ctx.at(self._state_port.Eval(context)))
         return R.col(2).tolist()
 
     def tool_axis_W(self, context) -> np.ndarray:

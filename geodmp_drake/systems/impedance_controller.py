@@ -12,6 +12,7 @@ from pydrake.systems.framework import LeafSystem
 
 from ..impedance import ImpedanceGains, ImpedanceLaw
 from ..primitives.validation import finite_vector
+from .plant_state_context import shared_state_context
 
 __all__ = ["CartesianImpedanceController", "model_damping"]
 
@@ -49,7 +50,8 @@ class CartesianImpedanceController(LeafSystem):
     def __init__(self, plant: MultibodyPlant, tcp_frame, q_nominal, gains: ImpedanceGains | None = None, *,
                  period: float = 1e-3, effort_limits=None):
         """``plant``: a finalized plant with exactly the arm's dofs (e.g. the simulation plant with the tool and
-        the workpiece welded); its dynamics are evaluated in a private context.  ``tcp_frame``: the controlled
+        the workpiece welded); its dynamics are evaluated in a private context
+        (:func:`~geodmp_drake.systems.plant_state_context.shared_state_context`).  ``tcp_frame``: the controlled
         frame.  ``effort_limits``: None takes the plant's actuator effort limits (the model file's)."""
         super().__init__()
         if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
@@ -66,7 +68,7 @@ class CartesianImpedanceController(LeafSystem):
         self._law = ImpedanceLaw(gains, n, period, effort_limits, model_damping(plant))
         self._q_nominal = finite_vector(q_nominal, n, "q_nominal")
         self._plant, self._frame, self._n, self._period = plant, tcp_frame, n, float(period)
-        self._ctx = plant.CreateDefaultContext()
+        self._state_ctx = shared_state_context(plant)  # shared with the sensors on the same plant
         self._world = plant.world_frame()
         self._zero3 = np.zeros(3)
         ports = {name: self.DeclareVectorInputPort(name, size) for name, size in (
@@ -117,8 +119,8 @@ class CartesianImpedanceController(LeafSystem):
                 f_rate: float = 0.0, tangent: np.ndarray | None = None):
         """The law at the arm state ``x`` (q, v): returns (tau (n,), next force integral); see
         :meth:`geodmp_drake.impedance.ImpedanceLaw.torque` for the other arguments."""
-        n, plant, ctx = self._n, self._plant, self._ctx
-        plant.SetPositionsAndVelocities(ctx, x)
+        n, plant = self._n, self._plant
+        ctx = self._state_ctx.at(x)
         J_W = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._frame, self._zero3,
                                                 self._world, self._world)
         Jdot_v = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV, self._frame, self._zero3,

@@ -9,11 +9,14 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from .plant_state_context import shared_state_context
+
 __all__ = ["TcpPoseSensor", "PostureReference", "ToolPush"]
 
 
 class TcpPoseSensor(LeafSystem):
-    """Measured TCP pose from the plant's state, computed in a private plant context.  Input ``plant_state`` (the
+    """Measured TCP pose from the plant's state, computed in the plant's shared private context
+    (:mod:`geodmp_drake.systems.plant_state_context`).  Input ``plant_state`` (the
     plant's full state, from ``plant.get_state_output_port()``); output ``tcp_pose`` (7): position [m], quaternion
     (w, x, y, z)."""
 
@@ -21,13 +24,12 @@ class TcpPoseSensor(LeafSystem):
         super().__init__()
         if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
             raise ValueError(f"plant: expected a finalized MultibodyPlant, got {plant!r}")
-        self._plant, self._frame, self._ctx = plant, tcp_frame, plant.CreateDefaultContext()
+        self._frame, self._state_ctx = tcp_frame, shared_state_context(plant)
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self.DeclareVectorOutputPort("tcp_pose", 7, self._calc, {self._state.ticket()})
 
     def _calc(self, context, out: BasicVector):
-        self._plant.SetPositionsAndVelocities(self._ctx, self._state.Eval(context))
-        X = self._frame.CalcPoseInWorld(self._ctx)
+        X = self._frame.CalcPoseInWorld(self._state_ctx.at(self._state.Eval(context)))
         q = X.rotation().ToQuaternion()
         p = X.translation().tolist()
         out.SetFromVector([p[0], p[1], p[2], q.w(), q.x(), q.y(), q.z()])
