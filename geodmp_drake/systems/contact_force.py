@@ -97,7 +97,7 @@ class ToolContactForce(LeafSystem):
         fx, fy, fz, count = _tool_force(self._contact_port.Eval(context), self._tool_geometries,
                                         self._tool_body_index)
         ax, ay, az = self._axis(context)
-        output.SetFromVector([fx * ax + fy * ay + fz * az, fx, fy, fz, 1.0 if count > 0 else 0.0])
+        output.SetFromVector(np.array([fx * ax + fy * ay + fz * az, fx, fy, fz, 1.0 if count > 0 else 0.0]))
 
     def _axis(self, context) -> list:
         """The TCP z axis in world as three floats."""

@@ -32,7 +32,7 @@ class TcpPoseSensor(LeafSystem):
         X = self._frame.CalcPoseInWorld(self._state_ctx.at(self._state.Eval(context)))
         q = X.rotation().ToQuaternion()
         p = X.translation().tolist()
-        out.SetFromVector([p[0], p[1], p[2], q.w(), q.x(), q.y(), q.z()])
+        out.SetFromVector(np.array([p[0], p[1], p[2], q.w(), q.x(), q.y(), q.z()]))  # an array converts faster
 
 
 class PostureReference(LeafSystem):
