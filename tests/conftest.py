@@ -4,7 +4,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import numpy as np
+# Single-threaded BLAS in the test process (set before numpy is imported): on a 2-core machine two test runs, or a
+# test run beside a simulation, with a multithreaded BLAS each oversubscribe the cores and its spinning threads
+# slow the surface fits' solves by 10x and more.  A value set in the environment wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 import pytest
 
 from geodmp_drake import quaternion as quat
