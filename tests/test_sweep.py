@@ -225,3 +225,17 @@ def test_summary_plot_leaves_out_values_held_in_every_run():
 
     rows = [{"rot": [0.0, 0.0, 1.5], "fs": 0.8, "held": 2.0}, {"rot": [0.0, 0.0, -0.5], "fs": 1.2, "held": 2.0}]
     assert _columns(rows, ["rot", "fs", "held"]) == [("rot[2]", "rot", 2), ("fs", "fs", None)]
+
+
+def test_the_bundled_robustness_study_measured_before_the_approach_draws_the_same_parts():
+    """diagrams/robustness_measured.yaml (README): the 50 draws of robustness.yaml (same part errors, forces,
+    feeds), without the push, the part measured at 0.5 s.  (Loading a 50-run study takes seconds: two here.)"""
+    folder = CHAMFER.parent
+    specs = {name: load_sweep(folder / f"{name}.yaml") for name in ("robustness", "robustness_measured")}
+    draws = {name: [(r.values["workpiece_error.translation"], r.values["workpiece_error.rotation.deg"],
+                     r.values["force_scale"], r.values["feed_rate"]) for r in spec.runs]
+             for name, spec in specs.items()}
+    assert len(draws["robustness"]) == 50 and draws["robustness_measured"] == draws["robustness"]
+    measured = specs["robustness_measured"].runs[0].scenario
+    assert measured.relocalize.at == 0.5 and measured.relocalize.noise == 1e-4
+    assert measured.push.duration == 0.0 and specs["robustness"].runs[0].scenario.push.duration > 0.0
