@@ -106,17 +106,26 @@ def apply_overrides(base: Scenario, overrides: dict, *, where: str = "") -> Scen
     The keys are set in the base's canonical YAML data (every field, Drake's variants tagged, e.g.
     ``workpiece_error.rotation.deg`` of a ``!Transform`` workpiece error) and the result goes through the
     scenario's typed loader, which checks every type."""
-    data = yaml_load_data(scenario_to_yaml(base))
+    text = scenario_to_yaml(base)
+    data = yaml_load_data(text)
+    for key, value in overrides.items():
+        parent, leaf = _walk(data, key, where)
+        parent[leaf] = _tagged(key, _plain(value))
+    try:  # all keys at once: one typed load (a sweep of many runs loads one scenario per run)
+        return yaml_load_typed(schema=Scenario, data=yaml_dump(data), defaults=Scenario())
+    except Exception:  # Drake raises RuntimeError / ValueError / TypeError with its own message
+        pass
+    data = yaml_load_data(text)  # one key at a time, to name the first one that does not load
     for key, value in overrides.items():
         parent, leaf = _walk(data, key, where)
         current = parent[leaf]
         parent[leaf] = _tagged(key, _plain(value))
         try:
             yaml_load_typed(schema=Scenario, data=yaml_dump(data), defaults=Scenario())
-        except Exception as exc:  # Drake raises RuntimeError / ValueError / TypeError with its own message
+        except Exception as exc:
             like = f"a value like {current!r}" if not isinstance(current, dict) else "a mapping of its fields"
             raise ValueError(f"{where}{key}: expected {like}, got {value!r} ({exc})") from None
-    return yaml_load_typed(schema=Scenario, data=yaml_dump(data), defaults=Scenario())
+    raise ValueError(f"{where}: the overrides {sorted(overrides)} load one at a time but not together")
 
 
 def _walk(data: dict, key: str, where: str):
