@@ -26,7 +26,10 @@ class Relocalize:
     input: the remaining path moves rigidly onto the measured part, blended in over ``blend_time`` [s] (the blend's
     motion along the tool axis disturbs the force control while it lasts, the more the shorter it is).
     A measured pose more than ``max_shift`` [m] or ``max_rotation`` [rad] from the modelled one (or from the
-    previous measurement) is refused as a bad measurement (logged; the path stays where it was)."""
+    previous measurement) is refused as a bad measurement (logged; the path stays where it was).  Measure before
+    the tool touches the part (``at`` + ``blend_time`` before the approach's first contact, about 1.5 s with the
+    bundled approach): a tool that has already slid off an edge is not brought back by the moved path (README,
+    the robustness studies)."""
 
     at: float = -1.0
     noise: float = 0.0
