@@ -35,7 +35,7 @@ import numpy as np
 
 from .removal import CoatingStack, DoseMap, ToolMotion, check_positive, sliding_speeds
 
-__all__ = ["DiscTool", "foundation_pressure", "CoatingSink"]
+__all__ = ["DiscTool", "foundation_pressure", "CoatingSink", "face_speed", "trim_dwell"]
 
 
 @dataclass(frozen=True)
@@ -85,15 +85,24 @@ class CoatingSink:
     surface_height : (map shape) world z [m] of the bare surface at the cell centres.
     disc : the :class:`DiscTool`.
     surface : optional, the surface object the map lies on (``height(x, y)``; for a viewer).
+    on_part : optional (map shape) bool, the cells that lie on the workpiece (default all): a map larger than the
+        part lets the disc overhang its edge, the cells beyond carry no pressure (nothing under the face there), so
+        the force goes onto the part's cells under the face.
 
     ``start_from(dose)`` sets the dose a run starts from (a coating ground before, carried from pass to pass);
     ``reset()`` returns to it.  ``history`` gets ``(t, volume [m^3], force [N])`` per step with contact (appended by
     the caller), ``inputs`` the ``(tool, force, dt)`` of every :meth:`add_tool` (to replay a run on other
     parameters: the simulated contact does not depend on them)."""
 
-    def __init__(self, dose_map: DoseMap, coating: CoatingStack, surface_height, disc: DiscTool, surface=None):
+    def __init__(self, dose_map: DoseMap, coating: CoatingStack, surface_height, disc: DiscTool, surface=None,
+                 on_part=None):
         self.map = dose_map
         shape = dose_map.shape
+        on = np.ones(shape, dtype=bool) if on_part is None else np.asarray(on_part)
+        if on.shape != shape or on.dtype != bool or not on.any():
+            raise ValueError(f"on_part: expected a bool mask of shape {shape} with at least one cell on the part, got "
+                             f"dtype {on.dtype} shape {on.shape}")
+        self.on_part = on.copy()
         h = np.asarray(surface_height, dtype=float)
         if h.shape != shape or not np.all(np.isfinite(h)):
             raise ValueError(f"surface_height: expected finite heights [m] of shape {shape}, got shape {h.shape}")
@@ -152,7 +161,7 @@ class CoatingSink:
         sl = (slice(lo[0], max(hi[0], lo[0])), slice(lo[1], max(hi[1], lo[1])))
         X, Y = np.meshgrid(self._x[sl[0]], self._y[sl[1]], indexing="ij")
         z = c[2] - (a[0] * (X - c[0]) + a[1] * (Y - c[1])) / az
-        inside = (X - c[0]) ** 2 + (Y - c[1]) ** 2 + (z - c[2]) ** 2 <= d.radius ** 2
+        inside = ((X - c[0]) ** 2 + (Y - c[1]) ** 2 + (z - c[2]) ** 2 <= d.radius ** 2) & self.on_part[sl]
         h = self._top[sl] - self.removed_depth(self.map.dose[sl], sl)
         g = (h - z)[inside] * abs(az)  # interference along the axis
         p = foundation_pressure(g, self.map.cell_area / abs(az), force, d.stiffness)
@@ -175,3 +184,29 @@ class CoatingSink:
         after[inside] += p * v * dt / abs(float(tool.axis[2]))  # per unit of projected area
         self.map.dose[sl] = after
         return float(np.sum(self.removed_depth(after, sl) - self.removed_depth(before, sl)) * self.map.cell_area)
+
+
+def face_speed(tool: ToolMotion, face_offset: float) -> float:
+    """Speed [m/s] of the disc face's centre (``face_offset`` [m] from the tool body's origin along its axis) in
+    the face's plane: the feed the abrasive sees (the body origin's own velocity differs by the tilt rate times the
+    offset)."""
+    a = np.asarray(tool.axis, dtype=float)
+    v = np.asarray(tool.velocity, dtype=float) + np.cross(tool.angular_velocity, face_offset * a)
+    return float(np.linalg.norm(v - (v @ a) * a))
+
+
+def trim_dwell(steps, face_offset: float, min_speed: float) -> list:
+    """A pass's removal steps ``(tool, force, dt)`` from the first to the last one where the disc is pressed
+    (force > 0) and its face moves at ``min_speed`` [m/s] or faster: a program that sets the disc down on the move
+    and lifts it off where it stops at the pass's end, instead of standing pressed and spinning at both ends while
+    the force builds up and the feed runs out.  The simulated contact does not depend on the coating, so dropping
+    the standing steps is what landing and lifting there gives (the landing's own force ramp is not modelled: the
+    disc grinds at the force it had when the feed started).  No step moving: an empty list."""
+    if not (np.isfinite(min_speed) and min_speed > 0.0):
+        raise ValueError(f"min_speed: expected a finite speed > 0 m/s, got {min_speed!r}")
+    if not (np.isfinite(face_offset) and face_offset >= 0.0):
+        raise ValueError(f"face_offset: expected a finite offset >= 0 m, got {face_offset!r}")
+    steps = list(steps)
+    moving = [k for k, (tool, force, _) in enumerate(steps)
+              if force > 0.0 and face_speed(tool, face_offset) >= min_speed]
+    return steps[moving[0]:moving[-1] + 1] if moving else []

@@ -13,7 +13,7 @@ from .chamfer_process import EdgeCrossSections
 from .removal import DoseMap, check_resolution
 from .synthetic import ChamferGeometry
 
-__all__ = ["DISC_RADIUS", "DISC_FACE_OFFSET", "EDGE_BREAK", "EDGE_GEOMETRIES", "TOOL_PATCH", "edge_geometry", "removal_sink"]
+__all__ = ["panel_coating_sink", "DISC_RADIUS", "DISC_FACE_OFFSET", "EDGE_BREAK", "EDGE_GEOMETRIES", "TOOL_PATCH", "edge_geometry", "removal_sink"]
 
 EDGE_BREAK = 4e-4  # m: the break of the sharp-edged workpiece (models/generate_edge_workpiece.py)
 # The edge each workpiece model carries (its ChamferGeometry; ``bevel`` = the supplied corner's break).
@@ -45,20 +45,33 @@ def removal_sink(scenario, rollout=None):
         raise ValueError(f"tool: expected one of {sorted(TOOL_PATCH)} for material removal, got {scenario.tool!r}")
     check_resolution(r.resolution, patch)
     if scenario.workpiece == "panel":
-        from .coating_contact import CoatingSink, DiscTool
-        from .synthetic import FreeformPanel
-
-        o = np.add(scenario.workpiece_position, scenario.workpiece_error)
-        panel = FreeformPanel(origin=tuple(float(v) for v in o))
-        half = np.array([0.5 * panel.size_x, 0.5 * panel.size_y])
-        dmap = DoseMap(o[:2] - half, o[:2] + half, r.resolution)
-        if rollout is not None:
-            dmap.check_covers(rollout.position[:, :2], patch, field="removal map (the panel)")
         if scenario.tool != "disc":
             raise ValueError(f"tool: expected 'disc' for removal on the coated panel, got {scenario.tool!r}")
-        X, Y = dmap.centres()
-        return CoatingSink(dmap, r.coating_stack(X < o[0]), panel.height(X, Y),
-                           DiscTool(DISC_RADIUS, DISC_FACE_OFFSET, r.coating_stiffness), surface=panel)
+        o = np.add(scenario.workpiece_position, scenario.workpiece_error)
+        sink = panel_coating_sink(r, o)
+        if rollout is not None:
+            # the disc's centre stays on the panel; its rim may overhang the edge (the map reaches a radius beyond)
+            sink.map.check_covers(rollout.position[:, :2], patch, field="removal map (the panel and the disc's "
+                                                                          "overhang)")
+        return sink
     geometry = edge_geometry(scenario.workpiece)
     origin = np.add(scenario.workpiece_position, scenario.workpiece_error)
     return EdgeCrossSections(geometry, origin, r.k_p, spacing=r.resolution)
+
+
+def panel_coating_sink(removal, origin):
+    """The coated panel's :class:`geodmp_drake.coating_contact.CoatingSink` (``removal``: the scenario's
+    ``Removal``; ``origin``: the panel's real position).  Its map reaches one disc radius beyond the panel on every
+    side, so a pass may let the disc overhang the panel's edge (as a sander runs off an edge to grind up to it); the
+    cells beyond the panel are not ``on_part``: nothing there carries the disc's pressure, nor any coating."""
+    from .coating_contact import CoatingSink, DiscTool
+    from .synthetic import FreeformPanel
+
+    o = np.asarray(origin, dtype=float)
+    panel = FreeformPanel(origin=tuple(float(v) for v in o))
+    half = np.array([0.5 * panel.size_x, 0.5 * panel.size_y])
+    dmap = DoseMap(o[:2] - half - DISC_RADIUS, o[:2] + half + DISC_RADIUS, removal.resolution)
+    X, Y = dmap.centres()
+    on = (np.abs(X - o[0]) <= half[0]) & (np.abs(Y - o[1]) <= half[1])
+    return CoatingSink(dmap, removal.coating_stack(X < o[0]), panel.height(X, Y),
+                       DiscTool(DISC_RADIUS, DISC_FACE_OFFSET, removal.coating_stiffness), surface=panel, on_part=on)

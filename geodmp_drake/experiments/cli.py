@@ -12,6 +12,9 @@ def add_parsers(subparsers) -> None:
     e.add_argument("--out", required=True)
     e.add_argument("--quick", action="store_true",
                    help="the short test variant (chamfer: geo only, no bundled run; surface: a1 and b1, learned force)")
+    e.add_argument("--plan", choices=("area", "paper"), default="area",
+                   help="surface: the passes over the demonstrated area (default) or the paper's a1-a7, b1-b6 25 mm "
+                        "inside it")
 
 
 def run(args) -> int:
@@ -40,7 +43,7 @@ def run(args) -> int:
 def _surface(args) -> int:
     from .surface import run_surface_experiment
 
-    m = run_surface_experiment(args.out, quick=args.quick)
+    m = run_surface_experiment(args.out, quick=args.quick, plan=args.plan)
     for mode, r in m["modes"].items():
         print(f"{mode:<9} paint removed {r['paint_removed_pct']:.1f} % (left {r['paint_removed_pct_left']:.1f}, right "
               f"{r['paint_removed_pct_right']:.1f}); putty worn {r['putty_worn_pct']:.1f} % (left "

@@ -1,19 +1,24 @@
 """The coating experiment (paper section IV.B, Fig. 14), judged by the coating left on the panel.
 
-    geodmp-drake experiment surface --out DIR [--quick]
+    geodmp-drake experiment surface --out DIR [--plan area|paper] [--quick]
 
 The free-form panel carries 2.5 mm of putty under paint, 2 mm thick on the left half and 1 mm on the right
 (``removal.coating_*`` of the scenario, ``diagrams/experiment_surface.yaml``).  The surface, its force field and the
 fine passes a1-a7 (along x) and b1-b6 (along y) come from the encoded demonstrations
-(:meth:`geodmp_drake.surface.SurfaceModel.coverage_paths`, 25 mm margin as ``diagrams/surface_coverage.py``); every
-pass is learnt and ground as its own run on the coating the passes before it left: the disc's pressure over its
+(:meth:`geodmp_drake.surface.SurfaceModel.coverage_paths`) in one of two plans (:data:`PLANS`): ``paper``, the
+paper's a1-a7 / b1-b6 25 mm inside the demonstrated area (as ``diagrams/surface_coverage.py``: the disc's rim stays
+on the panel), and ``area``, the same family at the paper plan's spacing over the whole demonstrated area (the
+operator's own passes ran there): its outer passes let the disc overhang the panel's edge, as a sander runs off an
+edge to grind up to it (the map reaches a disc radius beyond the panel; nothing there carries pressure).  Every
+pass is set down on the move and lifted off where it stops at its end (:func:`geodmp_drake.coating_contact.trim_dwell`:
+the steps where the disc stands pressed and spinning at a pass's ends are not ground).  Every pass is learnt and ground as its own run on the coating the passes before it left: the disc's pressure over its
 face follows the coating that remains (:mod:`geodmp_drake.coating_contact`, an elastic foundation normalised to the
 simulated contact's force), so a cleaned strip carries no pressure while paint stands beside it; the simulated
 contact itself runs on the bare panel (the coating's millimetres are not in its geometry).  Then the same passes
 once more at one constant force, the learned field's mean along the passes, with the same k_p.
 
-``paint_removed_pct``: the share of the passes' planned footprint (the disc's width along each pass) where no paint
-remains; ``putty_worn_pct``: the share where the putty lost more than 0.2 mm; both also per half and on the
+``paint_removed_pct``: the share of the passes' planned footprint (the disc's width along each pass; its cells on
+the panel, where there is coating) where no paint remains; ``putty_worn_pct``: the share where the putty lost more than 0.2 mm; both also per half and on the
 footprint's interior (more than one disc radius inside its edge).
 Writes ``metrics.json``, ``coating_<mode>.png``, ``report.html``, ``dose_<mode>.npz`` (the final dose map) and
 ``tool_<mode>.npz`` (every removal step's tool motion and force, pass by pass: the removal replays on other
@@ -37,6 +42,32 @@ SCENARIO = Path(__file__).resolve().parents[2] / "diagrams" / "experiment_surfac
 DISC_RADIUS = 0.030   # m (models/grinding_disc.sdf)
 MARGIN = 0.025        # m: as diagrams/surface_coverage.py
 PASSES = (("a", "x", 7), ("b", "y", 6))
+# The disc counts as moving while its face slides over the panel at a tenth of the scenario's 20 mm/s feed or more:
+# slower, at a pass's ends, it stands pressed while the force builds up or the feed has run out (trim_dwell).
+MIN_FEED = 2e-3       # m/s
+PLANS = ("area", "paper")
+
+
+def plan_passes(model, plan: str, feed_rate: float, quick: bool = False) -> list:
+    """``(name, start xy, goal xy)`` of the passes of ``plan``: ``paper`` = a1-a7 along x, b1-b6 along y,
+    :data:`MARGIN` inside the demonstrated area; ``area`` = the same two sets over the whole demonstrated area
+    (margin 0), as many passes as keep the paper plan's spacing across it (rounded to whole passes).  ``quick``: the
+    first pass of each set."""
+    if plan not in PLANS:
+        raise ValueError(f"plan: expected one of {PLANS}, got {plan!r}")
+    (x0, x1), (y0, y1) = model.bounds
+    out = []
+    for key, direction, n in PASSES:
+        margin = MARGIN
+        if plan == "area":
+            span = (y1 - y0) if direction == "x" else (x1 - x0)  # the passes along x are spaced in y
+            spacing = (span - 2.0 * MARGIN) / (n - 1)  # the paper plan's
+            n, margin = int(round(span / spacing)) + 1, 0.0
+        paths = model.coverage_paths(n, direction, margin=margin, feed_rate=feed_rate)
+        for k in ((0,) if quick else range(n)):
+            p = paths[k].position
+            out.append((f"{key}{k + 1}", p[0, :2].tolist(), p[-1, :2].tolist()))
+    return out
 PUTTY_WORN = 2e-4     # m: putty that lost more than this counts as worn
 PAINT_LEFT = 1e-6     # m: paint thinner than this counts as removed
 
@@ -104,7 +135,7 @@ def coating_metrics(removal, dose, X, footprint, centre_x: float) -> dict:
     return out
 
 
-def run_surface_experiment(out, *, quick: bool = False) -> dict:
+def run_surface_experiment(out, *, quick: bool = False, plan: str = "area") -> dict:
     from tqdm import tqdm
 
     from ..diagram import build_grinding_diagram
@@ -114,19 +145,18 @@ def run_surface_experiment(out, *, quick: bool = False) -> dict:
     from ..simulation import simulate
     from ..skill import GrindingSkill
     from ..demonstration import Demonstration
+    from ..coating_contact import trim_dwell
+    from ..removal_sinks import DISC_FACE_OFFSET
 
+    if plan not in PLANS:
+        raise ValueError(f"plan: expected one of {PLANS}, got {plan!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     load_start = os.getloadavg()[0]
     base = load_scenario(SCENARIO)
     _, model = surface_from_scenario(base)
-    passes = []
-    for key, direction, n in PASSES:
-        paths = model.coverage_paths(n, direction, margin=MARGIN, feed_rate=base.feed_rate)
-        for k in ((0,) if quick else range(n)):
-            p = paths[k].position
-            passes.append((f"{key}{k + 1}", p[0, :2].tolist(), p[-1, :2].tolist()))
+    passes = plan_passes(model, plan, base.feed_rate, quick)
     demos = {name: demonstration_from_scenario(dc.replace(base, surface_path=SurfacePath(start=s, goal=g)), model)
              for name, s, g in passes}
     f_mean = float(np.mean(np.concatenate([d.force for d in demos.values()])))
@@ -151,22 +181,30 @@ def run_surface_experiment(out, *, quick: bool = False) -> dict:
                 sink.start_from(total)  # the coating the earlier passes left
                 res = simulate(gd)
                 m = grinding_metrics(res, gd)
+                simulated = list(sink.inputs)
+                ground = trim_dwell(simulated, DISC_FACE_OFFSET, MIN_FEED)  # set down moving, lifted at the stop
+                sink.reset()  # back to the coating the earlier passes left, then only the steps ground
+                for step in ground:
+                    sink.add_tool(*step)
                 total = sink.map.dose.copy()
-                steps.extend((len(per_pass), *step) for step in sink.inputs)
-                footprint |= footprint_mask(X, Y, gd.rollout.position[:, :2], DISC_RADIUS)
+                steps.extend((len(per_pass), *step) for step in simulated)
+                footprint |= footprint_mask(X, Y, gd.rollout.position[:, :2], DISC_RADIUS) & sink.on_part
                 per_pass.append({"pass": name, "path_completed": m["path_completed"],
                                  "force_rms_error_pct": m["force_rms_error_pct"],
                                  "mean_force_N": float(np.mean(res.logs["measured_force"][:, 0][
                                      res.logs["desired_force"][:, 0] > 0.5 * f_mean])),
-                                 "real_time_factor": m["real_time_factor"], "lost_dose": sink.map.lost})
+                                 "real_time_factor": m["real_time_factor"], "lost_dose": sink.map.lost,
+                                 "dwell_trimmed_s": float(sum(st[2] for st in simulated) - sum(st[2] for st in ground))})
                 bar.update(1)
             cx = float(base.workpiece_position[0])
             results[mode] = {**coating_metrics(base.removal, total, X, footprint, cx), "passes": per_pass,
                              "footprint_cells": int(footprint.sum())}
-            np.savez_compressed(out / f"dose_{mode}.npz", dose=total, footprint=footprint, x=X, y=Y)
+            np.savez_compressed(out / f"dose_{mode}.npz", dose=total, footprint=footprint, x=X, y=Y,
+                                on_part=sink.on_part)
             save_tool_steps(out / f"tool_{mode}.npz", steps, [p["pass"] for p in per_pass])
-            _plot(base.removal, total, X, Y, footprint, cx, out / f"coating_{mode}.png", mode)
-    metrics = {"modes": results, "constant_force_N": f_mean, "passes": [p[0] for p in passes],
+            _plot(base.removal, total, X, Y, footprint, cx, out / f"coating_{mode}.png", mode, sink.on_part)
+    metrics = {"modes": results, "constant_force_N": f_mean, "plan": plan, "passes": [p[0] for p in passes],
+               "pass_lines": {name: [s, g] for name, s, g in passes}, "min_feed_m_s": MIN_FEED,
                "coating": {"layers": base.removal.coating_layers, "left_m": base.removal.coating_left,
                            "right_m": base.removal.coating_right, "k_p": base.removal.coating_k_p},
                "spindle_speed_rpm": base.removal.spindle_speed, "total_wall_s": time.perf_counter() - started,
@@ -179,7 +217,7 @@ def run_surface_experiment(out, *, quick: bool = False) -> dict:
     return metrics
 
 
-def _plot(removal, dose, X, Y, footprint, cx, path, mode) -> None:
+def _plot(removal, dose, X, Y, footprint, cx, path, mode, on_part) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -187,6 +225,8 @@ def _plot(removal, dose, X, Y, footprint, cx, path, mode) -> None:
     stack = removal.coating_stack(X < cx)
     rem, lost = stack.remaining(dose), stack.removed(dose)
     top, second = removal.coating_layers[:2]
+    rem = {k: np.where(on_part, v, np.nan) for k, v in rem.items()}  # beyond the panel: no coating
+    lost = {k: np.where(on_part, v, np.nan) for k, v in lost.items()}
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     ext = [1e3 * X.min(), 1e3 * X.max(), 1e3 * Y.min(), 1e3 * Y.max()]
     for a, img, title, cmap in ((ax[0], rem[top], f"{top} left [mm]", "Greys"),
@@ -216,6 +256,6 @@ def _report(metrics: dict, out: Path) -> None:
     tg = "".join(f"<li>{k}: <b>{'met' if v else 'not met'}</b></li>" for k, v in metrics["targets"].items())
     (out / "report.html").write_text(
         "<html><body style='font-family:sans-serif'><h1>Coating experiment</h1>"
-        f"<p>passes {', '.join(metrics['passes'])}; constant force {metrics['constant_force_N']:.2f} N; coating "
+        f"<p>plan {metrics['plan']}: passes {', '.join(metrics['passes'])}; constant force {metrics['constant_force_N']:.2f} N; coating "
         f"{metrics['coating']}</p><table border=1 cellpadding=3><tr>{head}</tr>{rows}</table><ul>{tg}</ul>"
         f"{imgs}</body></html>")
