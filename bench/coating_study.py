@@ -11,8 +11,9 @@ with them (checked: the experiment's own parameters reproduce its map).  Rows: t
 the paint's k_p (the putty's kept at a fifth of it): 6e-9 (one pass clears the paint along its centre line), and the
 process plan's (:func:`plan_k_p`: the dose the 13 passes deliver per unit area removes the left half's 2 mm once,
 with a 25 % margin), the passes ground (all 13, or a1-a7 only: the a passes are 16.7 mm apart, the b passes 30 mm, with a
-60 mm disc), and the disc's dwell where it stops at a pass's end (kept as simulated, or lifted: the steps after
-it last moved dropped, as a program that lifts off at the pass's end).  Prints paint removed / putty worn (share of the footprint
+60 mm disc), and the disc's dwell at a pass's ends (``trimmed`` as the experiment grinds it: set down on the move
+and lifted off at the stop, :func:`geodmp_drake.coating_contact.trim_dwell`; or ``kept``: standing pressed and
+spinning at both ends as simulated).  Prints paint removed / putty worn (share of the footprint
 of the passes ground), per half, and the dose the passes deliver per unit area; writes ``coating_study.json``.
 """
 from __future__ import annotations
@@ -62,48 +63,47 @@ def main(argv=None) -> int:
     ap.add_argument("--modes", nargs="*", default=["learned", "constant"], choices=["learned", "constant"])
     ap.add_argument("--k-p", type=float, nargs="*", help="paint k_p [1/Pa] (default 6e-9 and the plan's)")
     ap.add_argument("--passes", nargs="*", choices=["all", "a only"], help="pass sets (default all)")
-    ap.add_argument("--dwell", nargs="*", choices=["kept", "lifted"], help="end dwell (default kept)")
+    ap.add_argument("--dwell", nargs="*", choices=["trimmed", "kept"], help="end dwell (default trimmed)")
+    ap.add_argument("--json", default="coating_study.json", help="the JSON's file name in --out")
     args = ap.parse_args(argv)
-    from geodmp_drake.coating_contact import CoatingSink, DiscTool
-    from geodmp_drake.experiments.surface import SCENARIO, coating_metrics, footprint_mask, load_tool_steps
-    from geodmp_drake.removal import DoseMap
-    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, DISC_RADIUS
+    from geodmp_drake.coating_contact import trim_dwell
+    from geodmp_drake.experiments.surface import MIN_FEED, SCENARIO, coating_metrics, footprint_mask, load_tool_steps
+    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, DISC_RADIUS, panel_coating_sink
     from geodmp_drake.scenario import load_scenario
-    from geodmp_drake.synthetic import FreeformPanel
 
     base = load_scenario(SCENARIO)
     r0 = base.removal
     o = np.add(base.workpiece_position, base.workpiece_error)
-    panel = FreeformPanel(origin=tuple(float(v) for v in o))
-    half = np.array([0.5 * panel.size_x, 0.5 * panel.size_y])
     runs = Path(args.runs)
     rows = []
 
     def run(mode, steps, names, ref, K, k_paint, passes, dwell):
         keep = {i for i, n in enumerate(names) if passes == "all" or n.startswith("a")}
         r = dc.replace(r0, coating_stiffness=K, coating_k_p=[k_paint, k_paint * r0.coating_k_p[1] / r0.coating_k_p[0]])
-        dmap = DoseMap(o[:2] - half, o[:2] + half, r.resolution)
+        sink = panel_coating_sink(r, o)
+        dmap = sink.map
         X, Y = dmap.centres()
         left = X < o[0]
-        sink = CoatingSink(dmap, r.coating_stack(left), panel.height(X, Y), DiscTool(DISC_RADIUS, DISC_FACE_OFFSET, K))
+        if dmap.shape != ref["dose"].shape:
+            raise ValueError(f"runs: expected maps of shape {dmap.shape} (this version's panel map), got "
+                             f"{ref['dose'].shape}: rerun the experiment")
         for i in sorted(keep):
             mine = [(t, f, dt) for j, t, f, dt in steps if j == i]
-            if dwell == "lifted":  # the disc lifts off where it stops at the pass's end
-                moving = [k for k, (t, f, _) in enumerate(mine) if f > 0.0 and np.linalg.norm(t.velocity[:2]) > 2e-3]
-                mine = mine[:moving[-1] + 1] if moving else []
+            if dwell == "trimmed":  # set down on the move, lifted off at the stop (as the experiment)
+                mine = trim_dwell(mine, DISC_FACE_OFFSET, MIN_FEED)
             for t, f, dt in mine:
                 sink.add_tool(t, f, dt)
         fp = np.zeros(X.shape, dtype=bool)
         for i in keep:
-            xy = np.array([t.origin[:2] for j, t, f, _ in steps if j == i and f > 0.0])
-            fp |= footprint_mask(X, Y, xy, DISC_RADIUS)
+            xy = np.array([(t.origin + DISC_FACE_OFFSET * t.axis)[:2] for j, t, f, _ in steps if j == i and f > 0.0])
+            fp |= footprint_mask(X, Y, xy, DISC_RADIUS) & sink.on_part
         if passes == "all":
             fp = ref["footprint"]
         m = coating_metrics(r, dmap.dose, X, fp, float(o[0]))
         row = {"force": mode, "stiffness_Pa_m": K, "k_p_paint": k_paint, "passes": passes, "end_dwell": dwell,
                "dose_left_MPa_mm": 1e-3 * float(dmap.dose[fp & left].mean()),
                "dose_right_MPa_mm": 1e-3 * float(dmap.dose[fp & ~left].mean()), **m}
-        if K == r0.coating_stiffness and k_paint == r0.coating_k_p[0] and passes == "all" and dwell == "kept":
+        if K == r0.coating_stiffness and k_paint == r0.coating_k_p[0] and passes == "all" and dwell == "trimmed":
             row["replay_vs_experiment_max_rel"] = float(np.abs(dmap.dose - ref["dose"]).max()
                                                         / max(ref["dose"].max(), 1e-30))
         rows.append(row)
@@ -119,12 +119,12 @@ def main(argv=None) -> int:
             continue
         names, steps = load_tool_steps(runs / f"tool_{mode}.npz")
         ref = np.load(runs / f"dose_{mode}.npz")
-        run(mode, steps, names, ref, r0.coating_stiffness, r0.coating_k_p[0], "all", "kept")  # the experiment's
+        run(mode, steps, names, ref, r0.coating_stiffness, r0.coating_k_p[0], "all", "trimmed")  # the experiment's
         for K in args.stiffness or (1e8, 1e7, 2e6, 1e6):
             for k_paint in args.k_p or (6.0e-9, plan["k_p"]):
                 for passes in args.passes or ("all",):
-                    for dwell in args.dwell or ("kept",):
-                        if (K, k_paint, passes, dwell) != (r0.coating_stiffness, r0.coating_k_p[0], "all", "kept"):
+                    for dwell in args.dwell or ("trimmed",):
+                        if (K, k_paint, passes, dwell) != (r0.coating_stiffness, r0.coating_k_p[0], "all", "trimmed"):
                             run(mode, steps, names, ref, K, k_paint, passes, dwell)
     print(table(rows, [("force", "force", "s"), ("stiffness_Pa_m", "K [Pa/m]", ".0e"),
                        ("k_p_paint", "k_p paint [1/Pa]", ".2e"), ("passes", "passes", "s"),
@@ -137,7 +137,7 @@ def main(argv=None) -> int:
                        ("putty_worn_pct_right", "right", ".1f")]))
     print(f"process plan: coverage {plan['coverage']:.2f} (a {plan['coverage_a']:.2f}, b {plan['coverage_b']:.2f}), "
           f"dose {1e-3 * plan['dose']:.0f} MPa mm per unit area at {plan['force']:.0f} N -> k_p {plan['k_p']:.3g} 1/Pa")
-    write_json(Path(args.out) / "coating_study.json", {"runs": str(runs), "plan": plan, "rows": rows,
+    write_json(Path(args.out) / args.json, {"runs": str(runs), "plan": plan, "rows": rows,
                                                        "environment": environment()})
     return 0
 

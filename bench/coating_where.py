@@ -12,7 +12,8 @@
   ``q > q_worn``, 1.5 on the left, 2 on the right);
 * by region: beyond the rectangle the pass lines span (reached by the discs' sides and ends only) or inside it,
   on the panel's convex or concave part (mean curvature), the left (2 mm) or right (1 mm) half;
-* the dose the disc gives while standing pressed at a pass's ends (face slower than ``MIN_FEED``), per band;
+* the dose the disc gives while standing pressed at a pass's ends (face slower than ``MIN_FEED``), per band (a
+  run that ground it: its share of the dose; a run that lifted there: what standing would have added);
 * the pressure under the disc while it moves: the force share carried by its outer ring (r > 0.8 R, 36 % of the
   face) and the face's share in contact (does the pad conform, does the rim carry load);
 * the flat-disc geometry alone (uniform pressure, the spindle's sliding speed ``omega r``): one pass's dose across
@@ -73,7 +74,17 @@ def analyse(run: Path, mode: str) -> dict:
     o = np.add(base.workpiece_position, base.workpiece_error)
     z = np.load(run / f"dose_{mode}.npz")
     meta = json.loads((run / "metrics.json").read_text())
-    dose, fp, X, Y = z["dose"], z["footprint"], z["x"], z["y"]
+    sink = panel_coating_sink(r0, o)
+    dose, fp = z["dose"], z["footprint"]
+    if dose.shape != sink.map.shape:  # a run before the map reached beyond the panel: its cells are the panel's
+        i, j = np.nonzero(sink.on_part)
+        if dose.shape != (i.max() - i.min() + 1, j.max() - j.min() + 1):
+            raise ValueError(f"runs: expected maps of shape {sink.map.shape} or the panel's, got {dose.shape}")
+        sl = (slice(i.min(), i.max() + 1), slice(j.min(), j.max() + 1))
+        dose, fp = np.zeros(sink.map.shape), np.zeros(sink.map.shape, dtype=bool)
+        dose[sl], fp[sl] = z["dose"], z["footprint"]
+    X, Y = sink.map.centres()
+    trimmed = "min_feed_m_s" in meta  # the run set its passes down moving and lifted them at the stop
     res = float(X[1, 0] - X[0, 0])
     left = X < o[0]
     stack = r0.coating_stack(left)
@@ -95,13 +106,16 @@ def analyse(run: Path, mode: str) -> dict:
                 "q_p5": float(np.percentile(q[m], 5)), "q_p95": float(np.percentile(q[m], 95))}
 
     bands = {f"{a}-{b} mm": stats((d > a * 1e-3 - 1e-9) & (d <= b * 1e-3 + 1e-9)) for a, b in BANDS_MM}
-    lines = np.array([ab for ab in meta["pass_lines"].values()]) if "pass_lines" in meta else None
+    from geodmp_drake.experiments.surface import plan_passes
+    from geodmp_drake.runner import surface_from_scenario
+
+    _, model = surface_from_scenario(base)
+    lines = np.array([[s, g] for _, s, g in plan_passes(model, meta.get("plan", "paper"), base.feed_rate)])
     regions = {}
-    if lines is not None:
-        lo, hi = lines.reshape(-1, 2).min(axis=0), lines.reshape(-1, 2).max(axis=0)
-        hull = (X >= lo[0]) & (X <= hi[0]) & (Y >= lo[1]) & (Y <= hi[1])
-        regions["beyond the pass lines (rims and ends only)"] = stats(~hull)
-        regions["inside the pass lines"] = stats(hull)
+    lo, hi = lines.reshape(-1, 2).min(axis=0), lines.reshape(-1, 2).max(axis=0)
+    hull = (X >= lo[0]) & (X <= hi[0]) & (Y >= lo[1]) & (Y <= hi[1])
+    regions["beyond the pass lines (rims and ends only)"] = stats(~hull)
+    regions["inside the pass lines"] = stats(hull)
     from geodmp_drake.synthetic import FreeformPanel
 
     panel = FreeformPanel(origin=tuple(float(v) for v in o))
@@ -115,9 +129,6 @@ def analyse(run: Path, mode: str) -> dict:
 
     # replay: the dose of the disc standing at the pass ends, and the pressure under the moving disc
     names, steps = load_tool_steps(run / f"tool_{mode}.npz")
-    sink = panel_coating_sink(r0, o)
-    if sink.map.shape != dose.shape:
-        raise ValueError(f"runs: expected maps of shape {sink.map.shape} (this version's panel map), got {dose.shape}")
     standing = np.zeros(dose.shape)
     rim, contact, rim_concave = [], [], []
     from geodmp_drake.coating_contact import face_speed
@@ -131,7 +142,8 @@ def analyse(run: Path, mode: str) -> dict:
                 before = sink.map.dose.copy()
                 sink.add_tool(t, f, dt)
                 standing += sink.map.dose - before
-                sink.map.dose[:] = before  # what standing there would add, not ground
+                if trimmed:
+                    sink.map.dose[:] = before  # what standing there would add, not ground
                 continue
             if f > 0.0 and k % 5 == 0 and face_speed(t, DISC_FACE_OFFSET) >= MIN_FEED:
                 sl, inside, p, pts = sink.pressure(t, f)
@@ -150,14 +162,15 @@ def analyse(run: Path, mode: str) -> dict:
     stand = {}
     for key, mask in (("footprint", fp), ("outer 2 mm", fp & (d <= 2e-3 + 1e-9)), ("outer 10 mm", fp & (d <= 1e-2 + 1e-9)),
                       ("more than a radius inside", fp & (d > DISC_RADIUS))):
-        stand[key] = 100 * float(standing[mask].sum() / max((standing + dose)[mask].sum(), 1e-30))
+        total = (standing + dose) if trimmed else dose
+        stand[key] = 100 * float(standing[mask].sum() / max(total[mask].sum(), 1e-30))
     ratio_area = 1 - 0.8 ** 2
     pressure = {"outer_ring_area_share": ratio_area, "outer_ring_force_share_median": float(np.median(rim)),
                 "outer_ring_force_share_p10": float(np.percentile(rim, 10)),
                 "outer_ring_force_share_p90": float(np.percentile(rim, 90)),
                 "outer_ring_force_share_median_concave": float(np.median(rim_concave)) if rim_concave else None,
                 "face_in_contact_median": float(np.median(contact)), "face_in_contact_p10": float(np.percentile(contact, 10))}
-    return {"run": str(run), "mode": mode, "plan": meta.get("plan", "paper"), "bands": bands, "regions": regions,
+    return {"run": str(run), "mode": mode, "plan": meta.get("plan", "paper"), "dwell_trimmed": trimmed, "bands": bands, "regions": regions,
             "standing_dose_would_add_pct": stand, "pressure_moving": pressure, "replay_vs_run_max_rel": replay_rel,
             "q_worn_left": float(np.unique(q_worn[left])[0]), "q_worn_right": float(np.unique(q_worn[~left])[0]),
             "metrics": {k: v for k, v in meta["modes"][mode].items() if not isinstance(v, list)}}
@@ -198,7 +211,8 @@ def main(argv=None) -> int:
                            ("share_of_paint_left_pct", "share of paint left %", ".1f"),
                            ("q_median_left", "q median L", ".2f"), ("q_median_right", "q median R", ".2f"),
                            ("q_p5", "q p5", ".2f"), ("q_p95", "q p95", ".2f")]))
-        print("dose the disc would add standing pressed at the pass ends [% of the total there]: "
+        print(f"dose of the disc standing pressed at the pass ends ({'not ground' if r['dwell_trimmed'] else 'ground'}), "
+              "% of the total there: "
               + ", ".join(f"{k} {v:.1f}" for k, v in r["standing_dose_would_add_pct"].items()))
         p = r["pressure_moving"]
         print(f"moving disc: outer ring (r > 0.8 R, {100 * p['outer_ring_area_share']:.0f} % of the face) carries "

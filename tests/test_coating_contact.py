@@ -94,3 +94,44 @@ def test_bad_inputs():
         sink.add_tool(_tool(0.0), float("nan"), 0.01)
     with pytest.raises(ValueError, match="dose"):
         sink.start_from(np.full(sink.map.shape, -1.0))
+
+
+def test_trim_dwell_drops_the_standing_ends_and_sees_the_face():
+    from geodmp_drake.coating_contact import face_speed, trim_dwell
+
+    still, move = _tool(0.0), _tool(0.0, v=(0.02, 0.0, 0.0))
+    steps = [(still, 0.0, 0.02), (still, 5.0, 0.02), (move, 20.0, 0.02), (still, 20.0, 0.02), (move, 20.0, 0.02),
+             (still, 12.0, 0.02), (still, 12.0, 0.02)]
+    kept = trim_dwell(steps, 0.09, 2e-3)
+    assert [s[0] for s in kept] == [move, still, move]  # a stop within the pass is ground, the ends are not
+    assert trim_dwell(steps[:2], 0.09, 2e-3) == []
+    # the body origin at rest while the disc tilts: its face (0.09 m down the axis) slides at w x 0.09
+    tilting = ToolMotion(np.array([0.0, 0.0, 0.09]), np.array([0.0, 0.0, -1.0]), np.zeros(3),
+                         np.array([0.0, 0.1, 0.0]), 0.0)
+    assert face_speed(tilting, 0.09) == pytest.approx(0.009, rel=1e-12)
+    assert face_speed(tilting, 0.0) == 0.0
+    # motion along the axis (pressing down) is not feed
+    assert face_speed(_tool(0.0, v=(0.0, 0.0, -0.05)), 0.09) == 0.0
+    with pytest.raises(ValueError, match="min_speed"):
+        trim_dwell(steps, 0.09, 0.0)
+    with pytest.raises(ValueError, match="face_offset"):
+        trim_dwell(steps, float("nan"), 2e-3)
+
+
+def test_overhanging_disc_presses_only_the_part():
+    """Half the disc beyond the part's edge: the force goes onto the part's cells under the face, at twice the
+    pressure of the disc fully on the part; nothing is dosed beyond the edge."""
+    dmap = DoseMap((-0.1, -0.1), (0.1, 0.1), 0.002)
+    X, _ = dmap.centres()
+    stack = CoatingStack(("paint", "putty"), (1e-3, 2.5e-3), (K_PAINT, K_PUTTY))
+    on = X < 0.05
+    sink = CoatingSink(dmap, stack, np.zeros(dmap.shape), DiscTool(0.03, 0.09, 1e8), on_part=on)
+    _, _, p_on, _ = sink.pressure(_tool(-0.03), 20.0)
+    sl, inside, p_edge, _ = sink.pressure(_tool(0.05), 20.0)
+    assert np.sum(p_edge) * dmap.cell_area == pytest.approx(20.0, rel=1e-9)
+    assert np.mean(p_edge) == pytest.approx(2.0 * np.mean(p_on), rel=0.08)
+    sink.add_tool(_tool(0.05, v=(0.0, 0.02, 0.0), spindle=100.0), 20.0, 0.1)
+    assert not sink.map.dose[~on].any() and sink.map.dose[on].any()
+    for bad in (np.ones((3, 3), dtype=bool), np.zeros(dmap.shape, dtype=bool), np.ones(dmap.shape)):
+        with pytest.raises(ValueError, match="on_part"):
+            CoatingSink(dmap, stack, np.zeros(dmap.shape), DiscTool(0.03, 0.09, 1e8), on_part=bad)

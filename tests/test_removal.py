@@ -144,3 +144,38 @@ def test_footprint_and_coating_metrics():
     m = coating_metrics(r, dose, X, fp, 0.1)
     assert m["putty_worn_pct_left"] == pytest.approx(100.0) and m["putty_worn_pct_right"] == 0.0
     assert m["paint_removed_pct_right"] == 0.0 and m["paint_removed_pct_left"] == pytest.approx(100.0)
+
+
+class _FlatModel:
+    """What plan_passes reads of a SurfaceModel: its bounds and straight coverage passes over them."""
+    bounds = ((0.4599, 0.6401), (-0.0686, 0.0686))
+
+    def coverage_paths(self, n, direction, margin, feed_rate):
+        (x0, x1), (y0, y1) = self.bounds
+        along, across = ((x0 + margin, x1 - margin), (y0 + margin, y1 - margin))
+        if direction == "y":
+            along, across = across, along
+        out = []
+        for k, c in enumerate(np.linspace(*across, n)):
+            s = np.linspace(*along, 5)[:: (-1 if k % 2 else 1)]
+            xy = np.column_stack([s, np.full(5, c)]) if direction == "x" else np.column_stack([np.full(5, c), s])
+            out.append(type("P", (), {"position": np.column_stack([xy, np.zeros(5)])}))
+        return out
+
+
+def test_pass_plans_keep_the_paper_spacing():
+    from geodmp_drake.experiments.surface import MARGIN, plan_passes
+
+    paper = plan_passes(_FlatModel(), "paper", 0.02)
+    assert [p[0] for p in paper] == [f"a{k}" for k in range(1, 8)] + [f"b{k}" for k in range(1, 7)]
+    area = plan_passes(_FlatModel(), "area", 0.02)
+    a = sorted(p[1][1] for p in area if p[0][0] == "a")
+    b = sorted(p[1][0] for p in area if p[0][0] == "b")
+    assert (len(a), len(b)) == (10, 8)
+    assert a[0] == pytest.approx(-0.0686) and b[-1] == pytest.approx(0.6401)  # over the whole demonstrated area
+    pa = sorted(p[1][1] for p in paper if p[0][0] == "a")
+    assert np.diff(a).mean() == pytest.approx(np.diff(pa).mean(), rel=0.06)
+    assert pa[0] == pytest.approx(-0.0686 + MARGIN)
+    assert [p[0] for p in plan_passes(_FlatModel(), "area", 0.02, quick=True)] == ["a1", "b1"]
+    with pytest.raises(ValueError, match="plan"):
+        plan_passes(_FlatModel(), "dense", 0.02)

@@ -50,6 +50,13 @@ def test_panel_map_that_misses_the_path_refused():
         removal_sink(sc, Path())
     Path.position = np.array([[0.50, 0.0, -0.1], [0.60, 0.0, -0.1]])
     assert removal_sink(sc, Path()).map.resolution == 0.002
+    # the disc may overhang the panel's edge (its centre on the panel), not leave it
+    Path.position = np.array([[0.45, -0.075, -0.1], [0.65, 0.075, -0.1]])
+    sink = removal_sink(sc, Path())
+    assert sink.on_part.sum() == 100 * 75 and sink.map.shape == (130, 105)
+    Path.position = np.array([[0.50, 0.0, -0.1], [0.66, 0.0, -0.1]])
+    with pytest.raises(ValueError, match="cover the path"):
+        removal_sink(sc, Path())
     with pytest.raises(ValueError, match=r"removal\.coating_k_p"):
         Scenario(removal=Removal(coating_k_p=[1e-9])).validate()
     with pytest.raises(ValueError, match=r"removal\.coating\.paint\.thickness"):
