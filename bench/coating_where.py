@@ -105,7 +105,7 @@ def analyse(run: Path, mode: str) -> dict:
                 "q_median_right": float(np.median(q[m & ~left])) if (m & ~left).any() else None,
                 "q_p5": float(np.percentile(q[m], 5)), "q_p95": float(np.percentile(q[m], 95))}
 
-    bands = {f"{a}-{b} mm": stats((d > a * 1e-3 - 1e-9) & (d <= b * 1e-3 + 1e-9)) for a, b in BANDS_MM}
+    bands = {f"{a}-{b} mm": stats((d > a * 1e-3 + 1e-9) & (d <= b * 1e-3 + 1e-9)) for a, b in BANDS_MM}
     from geodmp_drake.experiments.surface import plan_passes
     from geodmp_drake.runner import surface_from_scenario
 
@@ -164,6 +164,20 @@ def analyse(run: Path, mode: str) -> dict:
                       ("more than a radius inside", fp & (d > DISC_RADIUS))):
         total = (standing + dose) if trimmed else dose
         stand[key] = 100 * float(standing[mask].sum() / max(total[mask].sum(), 1e-30))
+    # any uniform change of the dose (k_p, feed, force, repeats all scale it) on this map's shape, one-way (the
+    # pressure's redistribution as layers go is left out; bench/coating_study.py replays k_p with it)
+    scales = np.geomspace(0.5, 4.0, 300)
+    qf, wf = q[fp], q_worn[fp]
+    paint = np.array([100 * float((c * qf >= 1.0).mean()) for c in scales])
+    worn = np.array([100 * float((c * qf > wf).mean()) for c in scales])
+    ok = worn <= 1.0
+    need = paint >= 98.0
+    scaled = {"best_paint_removed_pct_with_putty_worn_le_1pct": float(paint[ok].max()) if ok.any() else None,
+              "at_scale": float(scales[ok][np.argmax(paint[ok])]) if ok.any() else None,
+              "least_putty_worn_pct_with_paint_removed_ge_98pct": float(worn[need].min()) if need.any() else None,
+              "q_p2_left": float(np.percentile(q[fp & left], 2)), "q_p99_left": float(np.percentile(q[fp & left], 99)),
+              "q_p2_right": float(np.percentile(q[fp & ~left], 2)),
+              "q_p99_right": float(np.percentile(q[fp & ~left], 99))}
     ratio_area = 1 - 0.8 ** 2
     pressure = {"outer_ring_area_share": ratio_area, "outer_ring_force_share_median": float(np.median(rim)),
                 "outer_ring_force_share_p10": float(np.percentile(rim, 10)),
@@ -171,9 +185,13 @@ def analyse(run: Path, mode: str) -> dict:
                 "outer_ring_force_share_median_concave": float(np.median(rim_concave)) if rim_concave else None,
                 "face_in_contact_median": float(np.median(contact)), "face_in_contact_p10": float(np.percentile(contact, 10))}
     return {"run": str(run), "mode": mode, "plan": meta.get("plan", "paper"), "dwell_trimmed": trimmed, "bands": bands, "regions": regions,
-            "standing_dose_would_add_pct": stand, "pressure_moving": pressure, "replay_vs_run_max_rel": replay_rel,
+            "standing_dose_would_add_pct": stand, "dose_scaled_uniformly": scaled, "pressure_moving": pressure, "replay_vs_run_max_rel": replay_rel,
             "q_worn_left": float(np.unique(q_worn[left])[0]), "q_worn_right": float(np.unique(q_worn[~left])[0]),
             "metrics": {k: v for k, v in meta["modes"][mode].items() if not isinstance(v, list)}}
+
+
+def _f(v, fmt: str = ".1f") -> str:
+    return "-" if v is None else format(v, fmt)
 
 
 def main(argv=None) -> int:
@@ -214,6 +232,12 @@ def main(argv=None) -> int:
         print(f"dose of the disc standing pressed at the pass ends ({'not ground' if r['dwell_trimmed'] else 'ground'}), "
               "% of the total there: "
               + ", ".join(f"{k} {v:.1f}" for k, v in r["standing_dose_would_add_pct"].items()))
+        sc = r["dose_scaled_uniformly"]
+        print(f"dose spread, q p2 -> p99: left {sc['q_p2_left']:.2f} -> {sc['q_p99_left']:.2f}, right "
+              f"{sc['q_p2_right']:.2f} -> {sc['q_p99_right']:.2f}; any uniform scale of the dose (one-way): at most "
+              f"{_f(sc['best_paint_removed_pct_with_putty_worn_le_1pct'])} % paint removed with <= 1 % putty worn (x"
+              f"{_f(sc['at_scale'], '.2f')}); >= 98 % paint removed wears at least "
+              f"{_f(sc['least_putty_worn_pct_with_paint_removed_ge_98pct'])} % of the putty (- : not within x0.5-4)")
         p = r["pressure_moving"]
         print(f"moving disc: outer ring (r > 0.8 R, {100 * p['outer_ring_area_share']:.0f} % of the face) carries "
               f"{100 * p['outer_ring_force_share_median']:.0f} % of the force (p10 {100 * p['outer_ring_force_share_p10']:.0f}, "
