@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""Pass plans for the coating compared before simulating them: the removal of ideally tracked passes.
+
+    PYTHONPATH=. python bench/coating_plan.py [--check DIR ...] [--out bench/results]
+
+Each pass is replayed through the experiment's :class:`geodmp_drake.coating_contact.CoatingSink` as if tracked
+ideally: the disc's face centre on the panel along the pass's straight line, its axis along the surface normal, fed
+at the scenario's feed with 0.6 s raised-cosine ramps at both ends (the demonstrations' own), pressed with the panel's
+force field (:meth:`geodmp_drake.synthetic.FreeformPanel.force`: 20 N on the left, 12 N on the right) or a constant
+force, set down moving and lifted at the stop (no standing steps).  ``--check DIR``: the same plan's simulated run
+(an output of ``geodmp-drake experiment surface``) beside it, to see how far the ideal tracking is from the
+simulated one.  Rows: the experiment's plans (``paper``, ``area``) and ``area, flat sums``: the same two pass sets
+over the demonstrated area at the spacings nearest to the paper's where one disc's dose profile, summed over parallel
+passes, is flattest (``bench/coating_where.py``'s ``lattice``: 14.5 mm for a, 28 mm for b), centred in the area.
+Prints paint removed / putty worn (the experiment's metrics), writes ``coating_plan.json``.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import environment, parser, table, write_json  # noqa: E402
+
+RAMP = 0.6  # s: the demonstrations' raised-cosine start and stop (geodmp_drake.synthetic._pass_progress)
+
+
+def lines_at_spacing(bounds, spacing_a: float, spacing_b: float) -> list:
+    """a passes along x ``spacing_a`` apart, b passes along y ``spacing_b`` apart, as many as fit in ``bounds``
+    ((x0, x1), (y0, y1)), centred in it; every other pass reversed (a raster)."""
+    (x0, x1), (y0, y1) = bounds
+    out = []
+    for key, spacing, (a0, a1), (c0, c1) in (("a", spacing_a, (x0, x1), (y0, y1)), ("b", spacing_b, (y0, y1), (x0, x1))):
+        n = int(np.floor((c1 - c0) / spacing + 1e-9)) + 1
+        first = 0.5 * (c0 + c1) - 0.5 * (n - 1) * spacing
+        for k in range(n):
+            c = first + k * spacing
+            s0, s1 = (a0, a1) if k % 2 == 0 else (a1, a0)
+            out.append((f"{key}{k + 1}", [s0, c], [s1, c]) if key == "a" else (f"{key}{k + 1}", [c, s0], [c, s1]))
+    return out
+
+
+def ideal_run(lines, removal, origin, feed: float, force=None, dt: float = 0.02) -> dict:
+    """The experiment's metrics for passes ``lines`` [(name, start xy, goal xy)] tracked ideally (see the module
+    docstring); ``force`` None: the panel's force field, else a constant [N]."""
+    from geodmp_drake.experiments.surface import DISC_RADIUS, coating_metrics, footprint_mask
+    from geodmp_drake.removal import ToolMotion, rpm_to_rad_s
+    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, panel_coating_sink
+
+    sink = panel_coating_sink(removal, origin)
+    panel = sink.surface
+    X, Y = sink.map.centres()
+    fp = np.zeros(X.shape, dtype=bool)
+    omega = rpm_to_rad_s(removal.spindle_speed)
+    for _, a, b in lines:
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        length = float(np.linalg.norm(b - a))
+        u = (b - a) / length
+        duration = length / feed + RAMP  # the ramps' mean speed is half the feed
+        t = np.arange(0.0, duration + 0.5 * dt, dt)
+        speed = 0.5 - 0.5 * np.cos(np.pi * np.clip(np.minimum(t, duration - t) / RAMP, 0.0, 1.0))
+        s = np.cumsum(speed) * dt
+        s *= length / s[-1]
+        v = np.gradient(s, dt)
+        xy = a + s[:, None] * u
+        fp |= footprint_mask(X, Y, xy, DISC_RADIUS) & sink.on_part
+        for p, vk in zip(xy, v):
+            n = panel.normal(p[0], p[1]).ravel()
+            axis = -n / np.linalg.norm(n)
+            face = np.array([p[0], p[1], float(panel.height(p[0], p[1]))])
+            f = float(panel.force(p[0], p[1])) if force is None else float(force)
+            sink.add_tool(ToolMotion(face - DISC_FACE_OFFSET * axis, axis, np.append(vk * u, 0.0), np.zeros(3), omega),
+                          f, dt)
+    return coating_metrics(removal, sink.map.dose, X, fp, float(origin[0]))
+
+
+def main(argv=None) -> int:
+    ap = parser(__doc__.split("\n\n")[0])
+    ap.add_argument("--check", nargs="*", default=[], help="outputs of geodmp-drake experiment surface to compare")
+    args = ap.parse_args(argv)
+    from geodmp_drake.experiments.surface import SCENARIO, plan_passes
+    from geodmp_drake.runner import surface_from_scenario
+    from geodmp_drake.scenario import load_scenario
+
+    base = load_scenario(SCENARIO)
+    o = np.add(base.workpiece_position, base.workpiece_error)
+    _, model = surface_from_scenario(base)
+    f_const = 16.0
+    plans = {"paper": plan_passes(model, "paper", base.feed_rate), "area": plan_passes(model, "area", base.feed_rate),
+             "area, flat sums": lines_at_spacing(model.bounds, 0.0145, 0.028)}
+    simulated = {}
+    for d in args.check:
+        m = json.loads((Path(d) / "metrics.json").read_text())
+        simulated[m.get("plan", "paper")] = m
+    rows = []
+    for name, lines in plans.items():
+        na = sum(1 for n, _, _ in lines if n[0] == "a")
+        ya = sorted(l[1][1] for l in lines if l[0][0] == "a")
+        xb = sorted(l[1][0] for l in lines if l[0][0] == "b")
+        for mode, force in (("learned", None), ("constant", f_const)):
+            m = ideal_run(lines, base.removal, o, base.feed_rate, force)
+            row = {"plan": name, "force": mode, "tracking": "ideal", "passes": f"{na} a + {len(lines) - na} b",
+                   "spacing_a_mm": 1e3 * float(np.mean(np.diff(ya))), "spacing_b_mm": 1e3 * float(np.mean(np.diff(xb))),
+                   "lines": lines, **m}
+            rows.append(row)
+            print(f"{name} {mode} ideal: paint {m['paint_removed_pct']:.1f} % putty {m['putty_worn_pct']:.2f} %", flush=True)
+            if name in simulated and mode in simulated[name]["modes"]:
+                s = simulated[name]["modes"][mode]
+                rows.append({**{k: row[k] for k in ("plan", "force", "passes", "spacing_a_mm", "spacing_b_mm")},
+                             "tracking": "simulated", **{k: v for k, v in s.items() if not isinstance(v, list)}})
+    print(table(rows, [("plan", "plan", "s"), ("force", "force", "s"), ("tracking", "tracking", "s"),
+                       ("passes", "passes", "s"), ("spacing_a_mm", "a spacing mm", ".1f"),
+                       ("spacing_b_mm", "b spacing mm", ".1f"), ("paint_removed_pct", "paint removed %", ".1f"),
+                       ("paint_removed_pct_left", "left", ".1f"), ("paint_removed_pct_right", "right", ".1f"),
+                       ("putty_worn_pct", "putty worn %", ".2f"), ("putty_worn_pct_left", "left", ".2f"),
+                       ("putty_worn_pct_right", "right", ".2f")]))
+    write_json(Path(args.out) / "coating_plan.json", {"rows": rows, "constant_force_N": f_const,
+                                                      "environment": environment()})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
