@@ -12,9 +12,9 @@ def add_parsers(subparsers) -> None:
     e.add_argument("--out", required=True)
     e.add_argument("--quick", action="store_true",
                    help="the short test variant (chamfer: geo only, no bundled run; surface: a1 and b1, learned force)")
-    e.add_argument("--plan", choices=("area", "paper"), default="area",
-                   help="surface: the passes over the demonstrated area (default) or the paper's a1-a7, b1-b6 25 mm "
-                        "inside it")
+    e.add_argument("--plan", choices=("flat", "area", "paper"), default="flat",
+                   help="surface: the passes over the demonstrated area at spacings whose doses sum flat (default), "
+                        "at the paper's spacing, or the paper's a1-a7, b1-b6 25 mm inside it")
 
 
 def run(args) -> int:

@@ -1,15 +1,16 @@
 """The coating experiment (paper section IV.B, Fig. 14), judged by the coating left on the panel.
 
-    geodmp-drake experiment surface --out DIR [--plan area|paper] [--quick]
+    geodmp-drake experiment surface --out DIR [--plan flat|area|paper] [--quick]
 
 The free-form panel carries 2.5 mm of putty under paint, 2 mm thick on the left half and 1 mm on the right
 (``removal.coating_*`` of the scenario, ``diagrams/experiment_surface.yaml``).  The surface, its force field and the
 fine passes a1-a7 (along x) and b1-b6 (along y) come from the encoded demonstrations
-(:meth:`geodmp_drake.surface.SurfaceModel.coverage_paths`) in one of two plans (:data:`PLANS`): ``paper``, the
-paper's a1-a7 / b1-b6 25 mm inside the demonstrated area (as ``diagrams/surface_coverage.py``: the disc's rim stays
-on the panel), and ``area``, the same family at the paper plan's spacing over the whole demonstrated area (the
-operator's own passes ran there): its outer passes let the disc overhang the panel's edge, as a sander runs off an
-edge to grind up to it (the map reaches a disc radius beyond the panel; nothing there carries pressure).  Every
+in one of three plans (:func:`plan_passes`): ``paper``, the paper's a1-a7 / b1-b6 25 mm inside the demonstrated area
+(as ``diagrams/surface_coverage.py``: the disc's rim stays on the panel); ``area``, the same family at the paper
+plan's spacing over the whole demonstrated area (the operator's own passes ran there); ``flat`` (the default), the
+same family over that area at the spacings nearest the paper's where the disc's overlapping doses sum flat.  The
+outer passes of ``area`` and ``flat`` let the disc overhang the panel's edge, as a sander runs off an edge to grind
+up to it (the map reaches a disc radius beyond the panel; nothing there carries pressure).  Every
 pass is set down on the move and lifted off where it stops at its end (:func:`geodmp_drake.coating_contact.trim_dwell`:
 the steps where the disc stands pressed and spinning at a pass's ends are not ground).  Every pass is learnt and ground as its own run on the coating the passes before it left: the disc's pressure over its
 face follows the coating that remains (:mod:`geodmp_drake.coating_contact`, an elastic foundation normalised to the
@@ -45,31 +46,43 @@ PASSES = (("a", "x", 7), ("b", "y", 6))
 # The disc counts as moving while its face slides over the panel at a tenth of the scenario's 20 mm/s feed or more:
 # slower, at a pass's ends, it stands pressed while the force builds up or the feed has run out (trim_dwell).
 MIN_FEED = 2e-3       # m/s
-PLANS = ("area", "paper")
+PLANS = ("flat", "area", "paper")
 
 
 def plan_passes(model, plan: str, feed_rate: float, quick: bool = False) -> list:
     """``(name, start xy, goal xy)`` of the passes of ``plan``: ``paper`` = a1-a7 along x, b1-b6 along y,
     :data:`MARGIN` inside the demonstrated area; ``area`` = the same two sets over the whole demonstrated area
-    (margin 0), as many passes as keep the paper plan's spacing across it (rounded to whole passes).  ``quick``: the
-    first pass of each set."""
+    (margin 0), as many passes as keep the paper plan's spacing across it (rounded to whole passes); ``flat`` = the
+    same two sets running the area's full length, each at the spacing nearest the paper plan's where the disc's
+    overlapping doses sum flat (:func:`geodmp_drake.coating_plan.flattest_spacing`), as many as fit across the area,
+    centred in it.  ``quick``: the first pass of each set."""
+    from ..coating_plan import flattest_spacing
+
     if plan not in PLANS:
         raise ValueError(f"plan: expected one of {PLANS}, got {plan!r}")
     (x0, x1), (y0, y1) = model.bounds
     out = []
     for key, direction, n in PASSES:
+        span = (y1 - y0) if direction == "x" else (x1 - x0)  # the passes along x are spaced in y
+        spacing = (span - 2.0 * MARGIN) / (n - 1)  # the paper plan's
+        if plan == "flat":
+            spacing = flattest_spacing(DISC_RADIUS, spacing)
+            n = int(np.floor(span / spacing + 1e-9)) + 1
+            lo = (y0 if direction == "x" else x0) + 0.5 * (span - (n - 1) * spacing)
+            along = (x0, x1) if direction == "x" else (y0, y1)
+            for k in ((0,) if quick else range(n)):
+                c, (s0, s1) = lo + k * spacing, (along if k % 2 == 0 else along[::-1])
+                a, b = ([s0, c], [s1, c]) if direction == "x" else ([c, s0], [c, s1])
+                out.append((f"{key}{k + 1}", a, b))
+            continue
         margin = MARGIN
         if plan == "area":
-            span = (y1 - y0) if direction == "x" else (x1 - x0)  # the passes along x are spaced in y
-            spacing = (span - 2.0 * MARGIN) / (n - 1)  # the paper plan's
             n, margin = int(round(span / spacing)) + 1, 0.0
         paths = model.coverage_paths(n, direction, margin=margin, feed_rate=feed_rate)
         for k in ((0,) if quick else range(n)):
             p = paths[k].position
             out.append((f"{key}{k + 1}", p[0, :2].tolist(), p[-1, :2].tolist()))
     return out
-PUTTY_WORN = 2e-4     # m: putty that lost more than this counts as worn
-PAINT_LEFT = 1e-6     # m: paint thinner than this counts as removed
 
 
 def footprint_mask(X, Y, path_xy, radius: float) -> np.ndarray:
@@ -135,7 +148,7 @@ def coating_metrics(removal, dose, X, footprint, centre_x: float) -> dict:
     return out
 
 
-def run_surface_experiment(out, *, quick: bool = False, plan: str = "area") -> dict:
+def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat") -> dict:
     from tqdm import tqdm
 
     from ..diagram import build_grinding_diagram
