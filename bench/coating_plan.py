@@ -9,9 +9,8 @@ at the scenario's feed with 0.6 s raised-cosine ramps at both ends (the demonstr
 force field (:meth:`geodmp_drake.synthetic.FreeformPanel.force`: 20 N on the left, 12 N on the right) or a constant
 force, set down moving and lifted at the stop (no standing steps).  ``--check DIR``: the same plan's simulated run
 (an output of ``geodmp-drake experiment surface``) beside it, to see how far the ideal tracking is from the
-simulated one.  Rows: the experiment's plans (``paper``, ``area``) and ``area, flat sums``: the same two pass sets
-over the demonstrated area at the spacings nearest to the paper's where one disc's dose profile, summed over parallel
-passes, is flattest (``bench/coating_where.py``'s ``lattice``: 14.5 mm for a, 28 mm for b), centred in the area.
+simulated one.  Rows: the experiment's plans (:func:`geodmp_drake.experiments.surface.plan_passes`: ``paper``,
+``area``, ``flat``).
 Prints paint removed / putty worn (the experiment's metrics), writes ``coating_plan.json``.
 """
 from __future__ import annotations
@@ -26,21 +25,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import environment, parser, table, write_json  # noqa: E402
 
 RAMP = 0.6  # s: the demonstrations' raised-cosine start and stop (geodmp_drake.synthetic._pass_progress)
-
-
-def lines_at_spacing(bounds, spacing_a: float, spacing_b: float) -> list:
-    """a passes along x ``spacing_a`` apart, b passes along y ``spacing_b`` apart, as many as fit in ``bounds``
-    ((x0, x1), (y0, y1)), centred in it; every other pass reversed (a raster)."""
-    (x0, x1), (y0, y1) = bounds
-    out = []
-    for key, spacing, (a0, a1), (c0, c1) in (("a", spacing_a, (x0, x1), (y0, y1)), ("b", spacing_b, (y0, y1), (x0, x1))):
-        n = int(np.floor((c1 - c0) / spacing + 1e-9)) + 1
-        first = 0.5 * (c0 + c1) - 0.5 * (n - 1) * spacing
-        for k in range(n):
-            c = first + k * spacing
-            s0, s1 = (a0, a1) if k % 2 == 0 else (a1, a0)
-            out.append((f"{key}{k + 1}", [s0, c], [s1, c]) if key == "a" else (f"{key}{k + 1}", [c, s0], [c, s1]))
-    return out
 
 
 def ideal_run(lines, removal, origin, feed: float, force=None, dt: float = 0.02) -> dict:
@@ -89,8 +73,7 @@ def main(argv=None) -> int:
     o = np.add(base.workpiece_position, base.workpiece_error)
     _, model = surface_from_scenario(base)
     f_const = 16.0
-    plans = {"paper": plan_passes(model, "paper", base.feed_rate), "area": plan_passes(model, "area", base.feed_rate),
-             "area, flat sums": lines_at_spacing(model.bounds, 0.0145, 0.028)}
+    plans = {p: plan_passes(model, p, base.feed_rate) for p in ("paper", "area", "flat")}
     simulated = {}
     for d in args.check:
         m = json.loads((Path(d) / "metrics.json").read_text())

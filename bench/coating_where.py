@@ -36,14 +36,11 @@ from _common import environment, parser, table, write_json  # noqa: E402
 BANDS_MM = ((0, 2), (2, 5), (5, 10), (10, 20), (20, 30), (30, 1000))
 
 
-def pass_profile(y, radius: float, n: int = 801) -> np.ndarray:
-    """One straight pass of a flat disc of ``radius`` at uniform pressure: the dose across its width at lateral
-    offsets ``y`` [m], per unit of ``p omega / v_feed``: the chord's integral of the sliding speed's radius,
-    ``int sqrt(x^2 + y^2) dx`` over ``|x| <= sqrt(R^2 - y^2)``."""
-    y = np.abs(np.atleast_1d(np.asarray(y, dtype=float)))
-    c = np.sqrt(np.clip(radius * radius - y * y, 0.0, None))
-    x = np.linspace(-1.0, 1.0, n)[:, None] * c
-    return np.trapezoid(np.sqrt(x * x + y * y), x, axis=0)
+def pass_profile(y, radius: float) -> np.ndarray:
+    """One pass's dose across its width (:func:`geodmp_drake.coating_plan.pass_dose_profile`)."""
+    from geodmp_drake.coating_plan import pass_dose_profile
+
+    return pass_dose_profile(y, radius)
 
 
 def lattice(spacing: float, radius: float) -> dict:
@@ -207,7 +204,7 @@ def main(argv=None) -> int:
     prof = pass_profile(np.array([0.0, R - 2e-3, R - 1e-3, R - 5e-4]), R)
     out["single_pass"] = {"offset_R_minus_2mm": float(prof[1] / prof[0]), "offset_R_minus_1mm": float(prof[2] / prof[0]),
                           "offset_R_minus_0.5mm": float(prof[3] / prof[0])}
-    out["lattices"] = [lattice(s, R) for s in (0.01453, 0.02605, 0.01524, 0.02575)]
+    out["lattices"] = [lattice(s, R) for s in (0.01453, 0.02605, 0.01524, 0.02575, 0.01428, 0.02805)]
     from geodmp_drake.scenario import load_scenario
     from geodmp_drake.experiments.surface import SCENARIO
 

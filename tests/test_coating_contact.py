@@ -135,3 +135,25 @@ def test_overhanging_disc_presses_only_the_part():
     for bad in (np.ones((3, 3), dtype=bool), np.zeros(dmap.shape, dtype=bool), np.ones(dmap.shape)):
         with pytest.raises(ValueError, match="on_part"):
             CoatingSink(dmap, stack, np.zeros(dmap.shape), DiscTool(0.03, 0.09, 1e8), on_part=bad)
+
+
+def test_pass_spacing_where_the_doses_sum_flat():
+    from geodmp_drake.coating_plan import flattest_spacing, lattice_ripple, pass_dose_profile
+
+    R = 0.03
+    d = pass_dose_profile([0.0, 0.5 * R, R, 1.5 * R], R)
+    assert d[0] == pytest.approx(R * R, rel=1e-4)  # int |x| dx over the diameter
+    assert d[1] > 0.0 and d[2] == 0.0 and d[3] == 0.0  # off its line the face slides faster, to the rim
+    # passes far closer than the disc overlap to a nearly flat sum; a diameter apart they leave gaps
+    assert lattice_ripple(0.1 * R, R) < 0.05 < lattice_ripple(2.0 * R, R)
+    for near in (0.0145, 0.026):
+        s = flattest_spacing(R, near)
+        assert abs(s - near) < 0.005
+        assert lattice_ripple(s, R) <= lattice_ripple(near, R)
+        assert lattice_ripple(s, R) <= min(lattice_ripple(s - 2.5e-4, R), lattice_ripple(s + 2.5e-4, R))
+    with pytest.raises(ValueError, match="near"):
+        flattest_spacing(R, 0.07)
+    with pytest.raises(ValueError, match="radius"):
+        pass_dose_profile([0.0], -1.0)
+    with pytest.raises(ValueError, match="spacing"):
+        lattice_ripple(float("nan"), R)

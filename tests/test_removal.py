@@ -177,5 +177,17 @@ def test_pass_plans_keep_the_paper_spacing():
     assert np.diff(a).mean() == pytest.approx(np.diff(pa).mean(), rel=0.06)
     assert pa[0] == pytest.approx(-0.0686 + MARGIN)
     assert [p[0] for p in plan_passes(_FlatModel(), "area", 0.02, quick=True)] == ["a1", "b1"]
+    # flat: the same family over the area's full length, spaced where the doses sum flat, centred across it
+    from geodmp_drake.coating_plan import lattice_ripple
+
+    flat = plan_passes(_FlatModel(), "flat", 0.02)
+    fa = sorted(p[1][1] for p in flat if p[0][0] == "a")
+    fb = sorted(p[1][0] for p in flat if p[0][0] == "b")
+    assert fa[0] + fa[-1] == pytest.approx(0.0, abs=1e-12) and fb[0] + fb[-1] == pytest.approx(1.1, abs=1e-12)
+    assert fa[0] >= -0.0686 and fb[0] >= 0.4599 and fa[0] - np.diff(fa)[0] < -0.0686  # as many as fit
+    for got, paper_s in ((np.diff(fa).mean(), np.diff(pa).mean()),
+                         (np.diff(fb).mean(), np.diff(sorted(p[1][0] for p in paper if p[0][0] == "b")).mean())):
+        assert lattice_ripple(got, 0.03) < lattice_ripple(paper_s, 0.03)
+    assert {tuple(p[1]) for p in flat if p[0] == "a1"} == {(0.4599, fa[0])}
     with pytest.raises(ValueError, match="plan"):
         plan_passes(_FlatModel(), "dense", 0.02)

@@ -47,6 +47,8 @@ PASSES = (("a", "x", 7), ("b", "y", 6))
 # slower, at a pass's ends, it stands pressed while the force builds up or the feed has run out (trim_dwell).
 MIN_FEED = 2e-3       # m/s
 PLANS = ("flat", "area", "paper")
+PUTTY_WORN = 2e-4     # m: putty that lost more than this counts as worn
+PAINT_LEFT = 1e-6     # m: paint thinner than this counts as removed
 
 
 def plan_passes(model, plan: str, feed_rate: float, quick: bool = False) -> list:
