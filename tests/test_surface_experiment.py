@@ -1,4 +1,4 @@
-"""The coating experiment's quick variant end to end (Drake): passes over the demonstrated area, the disc
+"""The coating experiment's quick variant end to end (Drake): the flat plan over the demonstrated area, the disc
 overhanging the panel's edge, set down moving and lifted at the stop."""
 from __future__ import annotations
 
@@ -11,15 +11,15 @@ pytest.importorskip("pydrake")
 
 
 @pytest.mark.drake
-def test_quick_area_plan_grinds_only_while_moving_and_only_the_panel(tmp_path):
+def test_quick_flat_plan_grinds_only_while_moving_and_only_the_panel(tmp_path):
     from geodmp_drake.coating_contact import trim_dwell
     from geodmp_drake.experiments.surface import MIN_FEED, load_tool_steps, run_surface_experiment
     from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, panel_coating_sink
     from geodmp_drake.scenario import load_scenario
     from geodmp_drake.experiments.surface import SCENARIO
 
-    m = run_surface_experiment(tmp_path, quick=True, plan="area")
-    assert m["plan"] == "area" and m["passes"] == ["a1", "b1"]
+    m = run_surface_experiment(tmp_path, quick=True)  # the default plan, flat
+    assert m["plan"] == "flat" and m["passes"] == ["a1", "b1"]
     learned = m["modes"]["learned"]
     for p in learned["passes"]:
         assert p["path_completed"]
