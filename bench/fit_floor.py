@@ -210,6 +210,38 @@ class PhaseSmoothSkill(GrindingSkill):
             force=s.force[k] + a * (s.force[k + 1] - s.force[k]), t=s.t[k] + a * (s.t[k + 1] - s.t[k]))
 
 
+class SyncSkill(GrindingSkill):
+    """Orientation and force read where the position primitive actually is: the default rollout's position runs
+    ahead of or behind the demonstration along the path by ``delta(sigma)`` (its fit error along the tangent,
+    ``(p_rollout - p_demo) . p' / (|p'|^2 + eps^2)``, ``eps^2`` = 1 % of the median ``|p'|^2`` so a pure rotation or a
+    reversal maps to itself), and the orientation and force primitives' rollouts are read at ``sigma + delta``
+    (kept monotone) instead of ``sigma``.  Offline only: the online Drake systems step the primitives on the
+    phase itself."""
+
+    def fit(self, demo):
+        self._sync = None
+        return super().fit(demo)
+
+    def rollout(self, start=None, goal=None):
+        base = super().rollout(start, goal)
+        if self._sync is None:
+            s, ro = self.samples, super().rollout()
+            dp = np.gradient(s.position, s.sigma, axis=0)
+            sp2 = np.sum(dp * dp, axis=1)
+            delta = np.einsum("ij,ij->i", ro.position - s.position, dp) / (sp2 + 0.01 * np.median(sp2))
+            self._sync = np.maximum.accumulate(np.clip(s.sigma + delta, 0.0, 1.0))
+        g, sp = base.sigma, self._sync
+        k = np.clip(np.searchsorted(g, sp, side="right") - 1, 0, len(g) - 2)
+        a = (sp - g[k]) / (g[k + 1] - g[k])
+        rate = np.gradient(sp, g)[:, None]
+
+        def lerp(v):
+            return v[k] + (a[:, None] if v.ndim == 2 else a) * (v[k + 1] - v[k])
+
+        return dataclasses.replace(base, quaternion=quat.slerp(base.quaternion[k], base.quaternion[k + 1], a),
+                                   eta=lerp(base.eta) * rate, deta=lerp(base.deta) * rate ** 2, force=lerp(base.force))
+
+
 def levers() -> dict:
     """name -> (factory for a single demonstration, factory for a list), each ``n -> unfitted skill``."""
     def same(f):
@@ -230,6 +262,8 @@ def levers() -> dict:
         "phase speed low-passed (2 %)": same(lambda n: PhaseSmoothSkill(n)),
         "sigma grid 4000": same(lambda n: GrindingSkill(n, n_samples=4000)),
         "list members at 22 ms": (lambda n: GrindingSkill(n), lambda n: GrindingSkill(n, smoothing=0.022)),
+        "orientation read where the position is": same(lambda n: SyncSkill(n)),
+        "... and list members at 22 ms": (lambda n: SyncSkill(n), lambda n: SyncSkill(n, smoothing=0.022)),
     }
 
 

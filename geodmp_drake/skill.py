@@ -19,6 +19,7 @@ import numpy as np
 from .alignment import average_demonstrations
 from .demonstration import Demonstration, LengthSamples, resample_by_length, smooth_for_speed
 from .primitives import AlDmp, DmpGains, ForceRbf, GeoDmp
+from .phase_sync import PhaseMap, position_phase_map
 from .primitives.validation import check_quaternion, check_vector
 from .rollout import SkillRollout, _phase_at, rollout_skill
 from .timing import PhaseIntegrator, check_rates, phase_rate_limit, rate_profile, time_parametrize, times_from_rates
@@ -40,6 +41,9 @@ class SkillConfig:
     speed_floor : a time term ``(c dt)^2`` in the phase's metric, ``c`` = this fraction of the median moving speed
         (:func:`~geodmp_drake.demonstration.resample_by_length`); 0 is the pure pose-path length.
     converge : fraction of the path over which the end residual is blended out (0 disables).
+    synchronize : read the orientation and force primitives at the phase where the position primitive actually is
+        on the demonstrated path (:mod:`geodmp_drake.phase_sync`); :class:`GrindingSkill` only (the time arm runs
+        as a time-based DMP is run).
     alpha_z, beta_z, alpha_x : DMP gains.
     """
 
@@ -50,6 +54,7 @@ class SkillConfig:
     smoothing_length: float | None = 0.005
     speed_floor: float = 0.0
     converge: float = 0.05
+    synchronize: bool = True
     alpha_z: float = 25.0
     beta_z: float = 6.25
     alpha_x: float = float(np.log(100.0))
@@ -71,6 +76,8 @@ class SkillConfig:
             raise ValueError(f"smoothing_length: expected a finite length > 0 m or None, got {self.smoothing_length}")
         if not np.isfinite(self.speed_floor) or self.speed_floor < 0.0:
             raise ValueError(f"speed_floor: expected a finite fraction >= 0, got {self.speed_floor}")
+        if not isinstance(self.synchronize, (bool, np.bool_)):
+            raise ValueError(f"synchronize: expected True or False, got {self.synchronize!r}")
 
     @property
     def gains(self) -> DmpGains:
@@ -110,6 +117,7 @@ class GrindingSkill:
         self.samples: LengthSamples | None = None
         self.spread: dict | None = None
         self._default_rollout: SkillRollout | None = None
+        self._phase_map: PhaseMap | None = None
 
     @property
     def fitted(self) -> bool:
@@ -139,6 +147,7 @@ class GrindingSkill:
         self.force.fit(s.sigma, s.force)
         self.samples = s
         self._default_rollout = None
+        self._phase_map = None
         return self
 
     def _resampled(self, demo, name: str) -> LengthSamples:
@@ -163,6 +172,20 @@ class GrindingSkill:
     def rollout(self, start=None, goal=None) -> SkillRollout:
         """Integrate the primitives once on the ``sigma`` grid; ``start``/``goal`` = (position, quaternion) pairs."""
         return rollout_skill(self, start, goal)
+
+    def phase_map(self, default_position: np.ndarray | None = None) -> PhaseMap | None:
+        """Where the orientation and force primitives are read (:mod:`geodmp_drake.phase_sync`), computed once from
+        the default rollout's position (``default_position`` if the caller has it); None with
+        ``synchronize=False``."""
+        self._require_fit()
+        if not self.config.synchronize:
+            return None
+        if self._phase_map is None:
+            grid = self.samples.sigma
+            if default_position is None:
+                default_position = self.position.rollout(grid, converge=self.config.converge)[0]
+            self._phase_map = position_phase_map(grid, self.samples.position, default_position, self.config.n_basis)
+        return self._phase_map
 
     def phase_times(self, rollout: SkillRollout, feed_rate: float, max_angular_rate: float,
                     max_acceleration: float) -> np.ndarray:

@@ -49,7 +49,10 @@ def load_skill(cls, path):
         if kind != name:
             raise ValueError(f"path: {str(path)!r} holds a {kind}, expected a {name} (load it with {kind}.load)")
         try:
-            skill = cls(**json.loads(str(data["config"])))
+            config = json.loads(str(data["config"]))
+            if name == "GrindingSkill":  # files written before the phase map existed ran without it
+                config.setdefault("synchronize", False)
+            skill = cls(**config)
             part = {p: {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith(p + ".")}
                     for p in ("position", "orientation", "force", "samples")}
             gains = skill.config.gains
@@ -66,4 +69,6 @@ def load_skill(cls, path):
             # a truncated file, a foreign config or a corrupted field: say which file, not a bare KeyError
             raise ValueError(f"path: {str(path)!r} is not a complete {name}: {type(exc).__name__}: {exc}") from None
     skill._default_rollout = None
+    if hasattr(skill, "_phase_map"):
+        skill._phase_map = None
     return skill

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..primitives.online import OnlineForce
 from ..skill import GrindingSkill
-from .online_primitive import OnlinePrimitiveSystem, check_at_least, checked_skill
+from .online_primitive import OnlinePrimitiveSystem, check_at_least, checked_skill, skill_phase_map
 
 __all__ = ["ForceRbfSystem"]
 
@@ -25,7 +25,8 @@ class ForceRbfSystem(OnlinePrimitiveSystem):
         check_at_least(scale, "scale", 0.0, "a finite force scale >= 0")
         self._max_ratio = check_at_least(max_ratio, "max_ratio", 1.0, "a finite ratio >= 1")
         self.core = OnlineForce(skill.force, skill.samples.sigma, blend_time)
-        super().__init__(self.core.initial_state(scale), 1, period, None, [("force", 1)], offset)
+        super().__init__(self.core.initial_state(scale), 1, period, None, [("force", 1)], offset,
+                         skill_phase_map(skill))
 
     def _advance(self, x, sigma):
         return x

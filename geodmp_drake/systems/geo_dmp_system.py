@@ -9,7 +9,7 @@ from .. import quaternion as quat
 from ..primitives.online import OnlineGeoDmp
 from ..skill import GrindingSkill
 from ..task_frame import UNIT_TOLERANCE, TaskFrame
-from .online_primitive import OnlinePrimitiveSystem, check_at_least, checked_skill
+from .online_primitive import OnlinePrimitiveSystem, check_at_least, checked_skill, skill_phase_map
 
 __all__ = ["GeoDmpSystem"]
 
@@ -30,7 +30,8 @@ class GeoDmpSystem(OnlinePrimitiveSystem):
         self._max_turn = check_at_least(max_goal_turn, "max_goal_turn", 0.0, "a finite angle >= 0 rad")
         self.core = OnlineGeoDmp(skill.orientation, skill.samples.sigma, skill.config.converge)
         super().__init__(self.core.initial_state(), 4, period, task_frame,
-                         [("quaternion", 4), ("angular_velocity", 3), ("angular_acceleration", 3)], offset)
+                         [("quaternion", 4), ("angular_velocity", 3), ("angular_acceleration", 3)], offset,
+                         skill_phase_map(skill))
 
     def _advance(self, x, sigma):
         return self.core.advance_unchecked(x, sigma)

@@ -11,7 +11,7 @@ from ..skill import GrindingSkill
 from ..task_frame import TaskFrame
 from ..time_skill import TimeDmpSkill
 
-__all__ = ["OnlinePrimitiveSystem", "LOGGER", "checked_skill", "check_at_least"]
+__all__ = ["OnlinePrimitiveSystem", "LOGGER", "checked_skill", "check_at_least", "skill_phase_map"]
 
 LOGGER = logging.getLogger("geodmp_drake.online")
 
@@ -22,6 +22,11 @@ def checked_skill(skill):
     if not isinstance(skill, (GrindingSkill, TimeDmpSkill)) or not skill.fitted:
         raise ValueError(f"skill: expected a fitted GrindingSkill or TimeDmpSkill, got {skill!r}")
     return skill
+
+
+def skill_phase_map(skill):
+    """The skill's :class:`~geodmp_drake.phase_sync.PhaseMap` (None for a TimeDmpSkill or ``synchronize=False``)."""
+    return skill.phase_map() if isinstance(skill, GrindingSkill) else None
 
 
 def check_at_least(value, name: str, minimum: float, expected: str) -> float:
@@ -42,7 +47,8 @@ class OnlinePrimitiveSystem(LeafSystem):
     command at the phase the controller and the phase see then, as a direct function of the phase would be, and
     reading them costs no Python call.  ``offset``: 0 < offset < period (default: half a period).
 
-    Inputs: ``phase`` (3); ``goal`` (optional): a value that differs from the goal in force is checked
+    Inputs: ``phase`` (3), read through ``phase_map`` if one is given (the skill's
+    :class:`~geodmp_drake.phase_sync.PhaseMap`, for the orientation and force systems); ``goal`` (optional): a value that differs from the goal in force is checked
     (:meth:`_check_goal`) and handed to the core; ``task_frame`` (7, optional): the measured workpiece pose, a new
     one starts a blend (:class:`geodmp_drake.task_frame.TaskFrame`).  Bad input is refused: the previous value is
     kept, and the reason is logged (logger ``geodmp_drake.online``, once per distinct message) and kept in
@@ -50,8 +56,10 @@ class OnlinePrimitiveSystem(LeafSystem):
     """
 
     def __init__(self, state0: np.ndarray, goal_size: int, period: float, task_frame: TaskFrame | None,
-                 outputs: list[tuple[str, int]], offset: float | None = None):
+                 outputs: list[tuple[str, int]], offset: float | None = None, phase_map=None):
         super().__init__()
+        # the skill's PhaseMap (geodmp_drake.phase_sync): the phase input is mapped before anything reads it
+        self._phase_map = phase_map
         if not np.isfinite(period) or period <= 0.0:
             raise ValueError(f"period: expected a finite value > 0 s, got {period}")
         offset = 0.5 * period if offset is None else float(offset)
@@ -122,6 +130,8 @@ class OnlinePrimitiveSystem(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         t = context.get_time()
         ph = self._phase.Eval(context)
+        if self._phase_map is not None:
+            ph = self._phase_map.phase(ph)
         sigma = float(ph[0])
         x0 = context.get_discrete_state(self._x).get_value()
         x = self._advance(x0, sigma)
