@@ -12,16 +12,19 @@ that truth: no averaging of repeats can get below it.  Two parts:
    the same ``sigma`` (its forcing term's representation error), and the position primitive's offset along the
    path at that ``sigma`` times the truth's turn rate there (a position that runs ahead or behind is compared with
    the orientation of another place); the same rollout with the samples' position or the samples' orientation
-   substituted isolates each part.
+   substituted isolates each part; with and without the phase map (``SkillConfig.synchronize``,
+   :mod:`geodmp_drake.phase_sync`), which removes the position part.
 2. **Levers**, each a variant of the default skill measured on three cases: the floor (N = 30, 60); the noisy
    chamfer of bench/orientation_accuracy.py (five seeds, constant feed; errors against the variant's own smoothed,
    resampled demonstration as there, with the ``time`` arm on the same yardstick for the issue's targets); and
-   the repeats of bench/repeats.py (one demonstration against five, against the truth).  Variants: the smoothing
+   the repeats of bench/repeats.py (one demonstration against five, against the truth).  Variants (of the
+   default, phase map included): the phase map off (the skill before it), the smoothing
    time constant, ``length_scale``, the basis width, the basis centres placed by where the forcing target changes
    fastest or by hand at the two junctions (the one place the floor's maximum sits), the forcing term fitted to the
    trajectory it produces instead of to the forcing target, the phase speed low-passed in time (no kink in
    ``|dp/dsigma|`` at the junctions), a finer ``sigma`` grid, and for several demonstrations a shorter low-pass
-   on each member.  Variants live here, not in the library: none of them passed the checks a default must pass.
+   on each member.  These variants live here, not in the library: none of them passed the checks a default must
+   pass.
 
 Writes ``fit_floor.json``.
 """
@@ -72,9 +75,8 @@ def errors(skill, ref: PathReference) -> dict:
 
 
 # -- decomposition ---------------------------------------------------------------------------------------------
-def decompose(n: int, truth: PathReference, clean, smoothing: float | None = None) -> dict:
-    kw = {} if smoothing is None else {"smoothing": smoothing}
-    skill = GrindingSkill(n, **kw).fit(clean)
+def decompose(n: int, truth: PathReference, clean, **config) -> dict:
+    skill = GrindingSkill(n, **config).fit(clean)
     s, ro = skill.samples, skill.rollout()
 
     def at_position(p, q):
@@ -93,7 +95,7 @@ def decompose(n: int, truth: PathReference, clean, smoothing: float | None = Non
     turn = np.rad2deg(float(quat.distance(truth.quaternion[j + 1:j + 2], truth.quaternion[j - 1:j])[0])) / (
         1e3 * float(arc[j + 1] - arc[j - 1]))
     return {
-        "n_basis": n, "smoothing_s": skill.config.smoothing,
+        "n_basis": n, "smoothing_s": skill.config.smoothing, "synchronize": skill.config.synchronize,
         "floor_max_deg": float(err[k]), "floor_rms_deg": float(np.sqrt(np.mean(err ** 2))),
         "sigma_at_max": float(s.sigma[k]),
         "arc_at_max_mm": 1e3 * arc_k,
@@ -180,7 +182,7 @@ class JunctionSkill(GrindingSkill):
             prim.forcing.basis.width = prim.forcing.basis.overlap * np.gradient(centres)
         self.position.fit(s.sigma, s.position)
         self.orientation.fit(s.sigma, s.quaternion)
-        self._default_rollout = None
+        self._default_rollout = self._phase_map = None
         return self
 
 
@@ -210,38 +212,6 @@ class PhaseSmoothSkill(GrindingSkill):
             force=s.force[k] + a * (s.force[k + 1] - s.force[k]), t=s.t[k] + a * (s.t[k + 1] - s.t[k]))
 
 
-class SyncSkill(GrindingSkill):
-    """Orientation and force read where the position primitive actually is: the default rollout's position runs
-    ahead of or behind the demonstration along the path by ``delta(sigma)`` (its fit error along the tangent,
-    ``(p_rollout - p_demo) . p' / (|p'|^2 + eps^2)``, ``eps^2`` = 1 % of the median ``|p'|^2`` so a pure rotation or a
-    reversal maps to itself), and the orientation and force primitives' rollouts are read at ``sigma + delta``
-    (kept monotone) instead of ``sigma``.  Offline only: the online Drake systems step the primitives on the
-    phase itself."""
-
-    def fit(self, demo):
-        self._sync = None
-        return super().fit(demo)
-
-    def rollout(self, start=None, goal=None):
-        base = super().rollout(start, goal)
-        if self._sync is None:
-            s, ro = self.samples, super().rollout()
-            dp = np.gradient(s.position, s.sigma, axis=0)
-            sp2 = np.sum(dp * dp, axis=1)
-            delta = np.einsum("ij,ij->i", ro.position - s.position, dp) / (sp2 + 0.01 * np.median(sp2))
-            self._sync = np.maximum.accumulate(np.clip(s.sigma + delta, 0.0, 1.0))
-        g, sp = base.sigma, self._sync
-        k = np.clip(np.searchsorted(g, sp, side="right") - 1, 0, len(g) - 2)
-        a = (sp - g[k]) / (g[k + 1] - g[k])
-        rate = np.gradient(sp, g)[:, None]
-
-        def lerp(v):
-            return v[k] + (a[:, None] if v.ndim == 2 else a) * (v[k + 1] - v[k])
-
-        return dataclasses.replace(base, quaternion=quat.slerp(base.quaternion[k], base.quaternion[k + 1], a),
-                                   eta=lerp(base.eta) * rate, deta=lerp(base.deta) * rate ** 2, force=lerp(base.force))
-
-
 def levers() -> dict:
     """name -> (factory for a single demonstration, factory for a list), each ``n -> unfitted skill``."""
     def same(f):
@@ -250,6 +220,7 @@ def levers() -> dict:
     gains = GrindingSkill(2).config
     return {
         "default": same(lambda n: GrindingSkill(n)),
+        "without the phase map": same(lambda n: GrindingSkill(n, synchronize=False)),
         "smoothing 25 ms": same(lambda n: GrindingSkill(n, smoothing=0.025)),
         "smoothing 0": same(lambda n: GrindingSkill(n, smoothing=0.0)),
         "length_scale 0.05 m/rad": same(lambda n: GrindingSkill(n, length_scale=0.05)),
@@ -262,8 +233,6 @@ def levers() -> dict:
         "phase speed low-passed (2 %)": same(lambda n: PhaseSmoothSkill(n)),
         "sigma grid 4000": same(lambda n: GrindingSkill(n, n_samples=4000)),
         "list members at 22 ms": (lambda n: GrindingSkill(n), lambda n: GrindingSkill(n, smoothing=0.022)),
-        "orientation read where the position is": same(lambda n: SyncSkill(n)),
-        "... and list members at 22 ms": (lambda n: SyncSkill(n), lambda n: SyncSkill(n, smoothing=0.022)),
     }
 
 
@@ -318,10 +287,11 @@ def main(argv=None) -> int:
     basis = (30,) if args.quick else (30, 60)
     clean = intended()
     truth = PathReference(clean.position, clean.quaternion)
-    parts = [decompose(n, truth, clean) for n in basis] + [decompose(basis[0], truth, clean, smoothing=0.0)]
+    parts = [decompose(n, truth, clean, synchronize=sync) for n in basis for sync in (False, True)]
+    parts += [decompose(basis[0], truth, clean, smoothing=0.0, synchronize=sync) for sync in (False, True)]
     chosen = levers()
     if args.quick:
-        chosen = {k: chosen[k] for k in ("default", "forcing fitted in trajectory space")}
+        chosen = {k: chosen[k] for k in ("default", "without the phase map")}
     results = {name: measure(single, several, seeds, basis, truth, clean)
                for name, (single, several) in chosen.items()}
     reference = time_arm(seeds, basis)
@@ -354,7 +324,7 @@ def main(argv=None) -> int:
               "environment": C.environment(), "runtime_s": clock()}
     C.write_json(out / "fit_floor.json", result)
     print("Fit floor decomposed (the intended chamfer fitted, its largest orientation error at the tool position)")
-    print(C.table(parts, [("n_basis", "N", "d"), ("smoothing_s", "smooth s", ".3f"), ("floor_max_deg", "floor", ".3f"),
+    print(C.table(parts, [("n_basis", "N", "d"), ("synchronize", "phase map", ""), ("smoothing_s", "smooth s", ".3f"), ("floor_max_deg", "floor", ".3f"),
                           ("from_junction_mm", "from junction mm", ".1f"),
                           ("samples_vs_truth_at_max_deg", "low-pass", ".3f"),
                           ("orientation_fit_at_max_deg", "ori fit", ".3f"),
