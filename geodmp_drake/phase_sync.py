@@ -4,14 +4,18 @@ Position, orientation and force share one phase, but each primitive's rollout on
 Across the phase, the position primitive's error is mostly *along* the path: where the pose-path metric changes its
 share between translation and rotation (the chamfer's leg meeting its half circle; a leg's tilt wobble), the
 demonstration's ``|dp/dsigma|`` changes faster than the basis resolves, so the rollout runs a little ahead of or
-behind its phase along the path.  The orientation and force primitives do not share that error, so at the tool's
-position they show the demonstration's orientation of another place (on the chamfer's half circle the tool turns
-about 1 deg per mm of path).
+behind its phase along the path.  The orientation primitive has an along-path error of its own, which need not be
+the same, so at the tool's position it shows the demonstration's orientation of another place (on the chamfer's
+half circle the tool turns about 1 deg per mm of path).  Where both fit one shape alike (R-LASA's position is its
+orientation's chart) the two errors agree and reading the orientation where the position is would shift it twice.
 
 :class:`PhaseMap` reads them at the phase where the position rollout actually is instead:
-``sigma_p = sigma + delta(sigma)``, ``delta = (p_rollout - p_demo) . p' / (|p'|^2 + eps^2)`` with ``p' = dp_demo /
-dsigma`` (the first-order projection of the position error onto the demonstrated path, ``eps^2`` = 1 % of the
-median ``|p'|^2`` so that where the tool barely translates, a pure rotation or a reversal, ``delta`` is ~0), low-passed
+``sigma_p = sigma + delta_p(sigma) - delta_q(sigma)``: ``delta_p = (p_rollout - p_demo) . p' / (|p'|^2 + eps^2)``
+with ``p' = dp_demo / dsigma`` (the first-order projection of the position error onto the demonstrated path,
+``eps^2`` = 1 % of the median ``|p'|^2`` so that where the tool barely translates, a pure rotation or a reversal,
+``delta_p`` is ~0), and ``delta_q`` the same for the orientation (its error ``2 log(q_rollout * conj(q_demo))``
+projected onto the demonstrated rotation rate ``eta``): the orientation primitive at ``sigma_p`` is then,
+to first order, the demonstration's orientation at the position the position primitive has reached.  Low-passed
 over a tenth of a basis spacing (the samples' residual noise), tapered to 0 over one basis spacing at either end
 and kept increasing (at least 20 % of the phase's own rate).  It is computed once from the skill's default rollout and applied to every rollout (any start or goal) and,
 through :meth:`PhaseMap.phase`, to the online orientation and force systems' phase input, so the offline rollout
@@ -25,7 +29,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from . import quaternion as quat
-from .primitives.dmp import smoothstep5
+from .primitives.dmp import quaternion_rates, smoothstep5
 
 __all__ = ["PhaseMap", "position_phase_map"]
 
@@ -73,18 +77,36 @@ class PhaseMap:
                                    eta=eta * d, deta=lerp(rollout.deta) * d * d + eta * c, force=lerp(rollout.force))
 
 
+def _along(error: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """``error . rate / (|rate|^2 + eps^2)``, ``eps^2`` = 1 % of the median ``|rate|^2``: how far along the phase an
+    error of ``error`` (M, 3) lies on a path moving at ``rate`` (M, 3), ~0 where the path stands."""
+    r2 = np.einsum("ij,ij->i", rate, rate)
+    return np.einsum("ij,ij->i", error, rate) / (r2 + 0.01 * max(float(np.median(r2)), 1e-300))
+
+
 def position_phase_map(sigma: np.ndarray, demo_position: np.ndarray, rollout_position: np.ndarray,
-                       n_basis: int) -> PhaseMap:
-    """The :class:`PhaseMap` of a position rollout against the demonstration it was fitted to (both (M, 3) on the
-    uniform grid ``sigma``); ``n_basis`` sets the low-pass (a tenth of the basis spacing)."""
+                       n_basis: int, demo_quaternion: np.ndarray | None = None,
+                       rollout_quaternion: np.ndarray | None = None) -> PhaseMap:
+    """The :class:`PhaseMap` of a rollout against the demonstration it was fitted to (positions (M, 3), quaternions
+    (M, 4), on the uniform grid ``sigma``): the position's shift along the path less the orientation's own shift along
+    its path (both quaternions, or neither, for the position's shift alone); ``n_basis`` sets the low-pass (a tenth
+    of the basis spacing)."""
     sigma = np.asarray(sigma, dtype=float)
     p, r = np.asarray(demo_position, dtype=float), np.asarray(rollout_position, dtype=float)
     if p.shape != (len(sigma), 3) or r.shape != p.shape:
         raise ValueError(f"demo_position/rollout_position: expected shape ({len(sigma)}, 3), got {p.shape} and {r.shape}")
     du = float(sigma[1] - sigma[0])
-    dp = np.gradient(p, du, axis=0)
-    sp2 = np.einsum("ij,ij->i", dp, dp)
-    delta = np.einsum("ij,ij->i", r - p, dp) / (sp2 + 0.01 * max(float(np.median(sp2)), 1e-300))
+    delta = _along(r - p, np.gradient(p, du, axis=0))
+    if (demo_quaternion is None) != (rollout_quaternion is None):
+        raise ValueError("demo_quaternion/rollout_quaternion: expected both or neither")
+    if demo_quaternion is not None:
+        qd = quat.make_continuous(np.asarray(demo_quaternion, dtype=float))
+        qr = np.asarray(rollout_quaternion, dtype=float)
+        if qd.shape != (len(sigma), 4) or qr.shape != qd.shape:
+            raise ValueError(f"demo_quaternion/rollout_quaternion: expected shape ({len(sigma)}, 4), got {qd.shape} "
+                             f"and {qr.shape}")
+        eta = quaternion_rates(qd, sigma)
+        delta = delta - _along(2.0 * quat.log(quat.multiply(qr, quat.conjugate(qd))), eta)
     delta = gaussian_filter1d(delta, max(0.1 / ((n_basis - 1) * du), 1e-9), mode="nearest")
     # tapered to 0 over one basis spacing at either end: the phase map starts and ends where the phase does
     spacing = 1.0 / (n_basis - 1)

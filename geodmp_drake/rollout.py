@@ -174,7 +174,7 @@ def rollout_skill(skill, start=None, goal=None) -> SkillRollout:
     out = SkillRollout(grid, y, dy, ddy, q, eta, deta, skill.force(grid), float(np.linalg.norm(rp)),
                        float(np.linalg.norm(rq)))
     phase_map = getattr(skill, "phase_map", None)  # GrindingSkill: orientation and force where the position is
-    sync = phase_map(y if default else None) if phase_map is not None else None
+    sync = phase_map((y, q) if default else None) if phase_map is not None else None
     if sync is not None:
         out = sync.apply(out)
     if default:

@@ -173,18 +173,19 @@ class GrindingSkill:
         """Integrate the primitives once on the ``sigma`` grid; ``start``/``goal`` = (position, quaternion) pairs."""
         return rollout_skill(self, start, goal)
 
-    def phase_map(self, default_position: np.ndarray | None = None) -> PhaseMap | None:
+    def phase_map(self, default=None) -> PhaseMap | None:
         """Where the orientation and force primitives are read (:mod:`geodmp_drake.phase_sync`), computed once from
-        the default rollout's position (``default_position`` if the caller has it); None with
+        the default rollout (``default`` = its (position, quaternion) if the caller has them); None with
         ``synchronize=False``."""
         self._require_fit()
         if not self.config.synchronize:
             return None
         if self._phase_map is None:
-            grid = self.samples.sigma
-            if default_position is None:
-                default_position = self.position.rollout(grid, converge=self.config.converge)[0]
-            self._phase_map = position_phase_map(grid, self.samples.position, default_position, self.config.n_basis)
+            grid, c = self.samples.sigma, self.config.converge
+            p, q = default if default is not None else (self.position.rollout(grid, converge=c)[0],
+                                                         self.orientation.rollout(grid, converge=c)[0])
+            self._phase_map = position_phase_map(grid, self.samples.position, p, self.config.n_basis,
+                                                 self.samples.quaternion, q)
         return self._phase_map
 
     def phase_times(self, rollout: SkillRollout, feed_rate: float, max_angular_rate: float,
