@@ -33,6 +33,24 @@ def test_a_position_ahead_along_the_path_is_read_ahead():
     assert m.value[0] == 0.0 and m.value[-1] == pytest.approx(1.0)
 
 
+def turning(s):
+    from geodmp_drake import quaternion as quat
+    return quat.from_rotation_vector(np.column_stack([np.zeros_like(s), np.zeros_like(s), 1.5 * s]))
+
+
+def test_position_and_orientation_shifted_alike_map_to_themselves():
+    # both primitives run ahead along their paths by the same amount (R-LASA: one shape in both): no shift at all
+    shift = 0.004 * np.sin(np.pi * SIGMA) ** 2
+    m = position_phase_map(SIGMA, line(SIGMA), line(SIGMA + shift), 30, turning(SIGMA), turning(SIGMA + shift))
+    np.testing.assert_allclose(m.value, SIGMA, atol=2e-5)
+    # the orientation alone ahead: it is read that much earlier
+    m = position_phase_map(SIGMA, line(SIGMA), line(SIGMA), 30, turning(SIGMA), turning(SIGMA + shift))
+    inner = (SIGMA > 0.1) & (SIGMA < 0.9)
+    np.testing.assert_allclose(m.value[inner], (SIGMA - shift / 1.01)[inner], atol=2e-5)
+    with pytest.raises(ValueError, match="both or neither"):
+        position_phase_map(SIGMA, line(SIGMA), line(SIGMA), 30, turning(SIGMA), None)
+
+
 def test_no_translation_no_shift_and_always_increasing():
     # the tool stands still over the middle third (a pure rotation there): any position error maps to ~nothing
     s = np.clip((SIGMA - 1 / 3) * 0.0 + SIGMA, 0, 1)
