@@ -15,7 +15,9 @@ with ``p' = dp_demo / dsigma`` (the first-order projection of the position error
 ``eps^2`` = 1 % of the median ``|p'|^2`` so that where the tool barely translates, a pure rotation or a reversal,
 ``delta_p`` is ~0), and ``delta_q`` the same for the orientation (its error ``2 log(q_rollout * conj(q_demo))``
 projected onto the demonstrated rotation rate ``eta``): the orientation primitive at ``sigma_p`` is then,
-to first order, the demonstration's orientation at the position the position primitive has reached.  Low-passed
+to first order, the demonstration's orientation at the position the position primitive has reached.  Each shift
+is limited to a tenth of a basis spacing (``cap tanh(x / cap)``: the first-order projection breaks down for larger
+ones, as at a reversal or with few bases, where it read the orientation of another stroke).  Low-passed
 over a tenth of a basis spacing (the samples' residual noise), tapered to 0 over one basis spacing at either end
 and kept increasing (at least 20 % of the phase's own rate).  It is computed once from the skill's default rollout and applied to every rollout (any start or goal) and,
 through :meth:`PhaseMap.phase`, to the online orientation and force systems' phase input, so the offline rollout
@@ -34,6 +36,12 @@ from .primitives.dmp import quaternion_rates, smoothstep5
 __all__ = ["PhaseMap", "position_phase_map"]
 
 MIN_SLOPE = 0.2
+MAX_SHIFT = 0.1  # basis spacings: the first-order projection is trusted for shifts well inside one basis
+
+
+def _saturate(x: np.ndarray, cap: float) -> np.ndarray:
+    """``x`` smoothly limited to ``(-cap, cap)`` (``cap tanh(x / cap)``)."""
+    return cap * np.tanh(x / cap)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,7 +104,9 @@ def position_phase_map(sigma: np.ndarray, demo_position: np.ndarray, rollout_pos
     if p.shape != (len(sigma), 3) or r.shape != p.shape:
         raise ValueError(f"demo_position/rollout_position: expected shape ({len(sigma)}, 3), got {p.shape} and {r.shape}")
     du = float(sigma[1] - sigma[0])
-    delta = _along(r - p, np.gradient(p, du, axis=0))
+    spacing = 1.0 / (n_basis - 1)
+    cap = MAX_SHIFT * spacing
+    delta = _saturate(_along(r - p, np.gradient(p, du, axis=0)), cap)
     if (demo_quaternion is None) != (rollout_quaternion is None):
         raise ValueError("demo_quaternion/rollout_quaternion: expected both or neither")
     if demo_quaternion is not None:
@@ -106,10 +116,9 @@ def position_phase_map(sigma: np.ndarray, demo_position: np.ndarray, rollout_pos
             raise ValueError(f"demo_quaternion/rollout_quaternion: expected shape ({len(sigma)}, 4), got {qd.shape} "
                              f"and {qr.shape}")
         eta = quaternion_rates(qd, sigma)
-        delta = delta - _along(2.0 * quat.log(quat.multiply(qr, quat.conjugate(qd))), eta)
+        delta = delta - _saturate(_along(2.0 * quat.log(quat.multiply(qr, quat.conjugate(qd))), eta), cap)
     delta = gaussian_filter1d(delta, max(0.1 / ((n_basis - 1) * du), 1e-9), mode="nearest")
     # tapered to 0 over one basis spacing at either end: the phase map starts and ends where the phase does
-    spacing = 1.0 / (n_basis - 1)
     delta *= smoothstep5(sigma / spacing)[0] * smoothstep5((1.0 - sigma) / spacing)[0]
     value = np.clip(sigma + delta, 0.0, 1.0)
     steps = np.maximum(np.diff(value), MIN_SLOPE * du)

@@ -7,11 +7,17 @@ import numpy as np
 import pytest
 
 from geodmp_drake.metrics import PathReference, orientation_error_at_position
-from geodmp_drake.phase_sync import MIN_SLOPE, position_phase_map
+from geodmp_drake.phase_sync import MAX_SHIFT, MIN_SLOPE, position_phase_map
 from geodmp_drake.skill import GrindingSkill
 from geodmp_drake.synthetic import chamfer_demonstration
 
 SIGMA = np.linspace(0.0, 1.0, 2001)
+CAP = MAX_SHIFT / 29  # the largest shift for 30 bases
+
+
+def expected(shift):
+    """The shift the map takes: 1 % shorter (eps^2 = 1 % of |rate|^2), limited to CAP."""
+    return CAP * np.tanh(shift / 1.01 / CAP)
 
 
 def line(s):
@@ -28,8 +34,8 @@ def test_a_position_ahead_along_the_path_is_read_ahead():
     shift = 0.004 * np.sin(np.pi * SIGMA) ** 2  # ahead by up to 0.004 of the phase, zero at both ends
     m = position_phase_map(SIGMA, line(SIGMA), line(SIGMA + shift), 30)
     inner = (SIGMA > 0.1) & (SIGMA < 0.9)
-    # eps^2 = 1 % of |p'|^2 shortens the shift by 1 %
-    np.testing.assert_allclose(m.value[inner], (SIGMA + shift / 1.01)[inner], atol=5e-6)
+    np.testing.assert_allclose(m.value[inner], (SIGMA + expected(shift))[inner], atol=5e-6)
+    assert (m.value - SIGMA).max() > 0.5 * CAP
     assert m.value[0] == 0.0 and m.value[-1] == pytest.approx(1.0)
 
 
@@ -46,7 +52,7 @@ def test_position_and_orientation_shifted_alike_map_to_themselves():
     # the orientation alone ahead: it is read that much earlier
     m = position_phase_map(SIGMA, line(SIGMA), line(SIGMA), 30, turning(SIGMA), turning(SIGMA + shift))
     inner = (SIGMA > 0.1) & (SIGMA < 0.9)
-    np.testing.assert_allclose(m.value[inner], (SIGMA - shift / 1.01)[inner], atol=2e-5)
+    np.testing.assert_allclose(m.value[inner], (SIGMA - expected(shift))[inner], atol=5e-6)
     with pytest.raises(ValueError, match="both or neither"):
         position_phase_map(SIGMA, line(SIGMA), line(SIGMA), 30, turning(SIGMA), None)
 
