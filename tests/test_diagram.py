@@ -236,7 +236,8 @@ def test_the_phase_waits_for_the_approach_then_advances_at_the_feed(nominal, ski
     g = t >= gd.grinding_start + 0.01
     ref = gd.rollout.sample(sigma[g])
     np.testing.assert_allclose(L["desired_pose"][g, :3], ref["position"], atol=1e-6)
-    np.testing.assert_allclose(L["desired_force"][g, 0], scenario.force_scale * ref["force"], rtol=1e-6)
+    # rtol 2e-5: the phase map is applied node by node offline, at the phase online (interpolation order)
+    np.testing.assert_allclose(L["desired_force"][g, 0], scenario.force_scale * ref["force"], rtol=2e-5)
 
 
 # ------------------------------------------------------------------------------------- 3. determinism -------

@@ -94,7 +94,8 @@ def test_feed_and_force_sliders_act_on_the_run_and_are_logged(scenario, skill, m
     admissible = np.interp(logs["phase"][after, 0], integ.sigma, integ.profile)  # at the scenario's feed rate
     assert 0.45 < np.median(rate[after] / admissible) < 0.52
     learned = np.array([gd.rollout.at(s)["force"] for s in logs["phase"][after, 0]]) * scenario.force_scale
-    np.testing.assert_allclose(force[after], 1.5 * learned, rtol=1e-9)
+    # rtol 2e-5: the phase map is applied node by node offline, at the phase online (interpolation order)
+    np.testing.assert_allclose(force[after], 1.5 * learned, rtol=2e-5)
     text = format_events(events)
     assert "feed rate   20 mm/s -> 10 mm/s" in text and "force scale 1 -> 1.5" in text
 

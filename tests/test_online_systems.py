@@ -33,7 +33,9 @@ MODEL = np.r_[DEFAULT_CHAMFER_POSE, 1.0, 0.0, 0.0, 0.0]
 
 @pytest.fixture(scope="module")
 def skill():
-    return GrindingSkill(30).fit(chamfer_demonstration(100))
+    # the integrator's identity with the offline rollout, without the phase map (geodmp_drake.phase_sync), which
+    # the diagram tests run
+    return GrindingSkill(30, synchronize=False).fit(chamfer_demonstration(100))
 
 
 class _IdealRobot(LeafSystem):

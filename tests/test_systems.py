@@ -14,7 +14,9 @@ from geodmp_drake.systems.primitives import AlDmpSystem, ForceRbfSystem, GeoDmpS
 
 @pytest.fixture(scope="module")
 def skill():
-    return GrindingSkill(30).fit(chamfer_demonstration(100))
+    # the integrator's identity with the offline rollout, without the phase map (geodmp_drake.phase_sync), which
+    # the diagram tests run
+    return GrindingSkill(30, synchronize=False).fit(chamfer_demonstration(100))
 
 
 class _LaggingTcp(LeafSystem):
