@@ -16,6 +16,7 @@ import pytest
 
 pytest.importorskip("pydrake")
 
+from geodmp_drake import quaternion as quat  # noqa: E402
 from geodmp_drake import simulation as simulation_module  # noqa: E402
 from geodmp_drake.diagram import build_grinding_diagram  # noqa: E402
 from geodmp_drake.metrics import PathReference, orientation_error_at_position  # noqa: E402
@@ -238,6 +239,9 @@ def test_the_phase_waits_for_the_approach_then_advances_at_the_feed(nominal, ski
     np.testing.assert_allclose(L["desired_pose"][g, :3], ref["position"], atol=1e-6)
     # rtol 2e-5: the phase map is applied node by node offline, at the phase online (interpolation order)
     np.testing.assert_allclose(L["desired_force"][g, 0], scenario.force_scale * ref["force"], rtol=2e-5)
+    # The commanded orientation is the Geo-DMP's at the logged phase, through the same map (measured 6.5e-4 deg;
+    # the online systems' bound against the default rollout is 0.05 deg)
+    assert np.degrees(quat.distance(L["desired_pose"][g, 3:], ref["quaternion"]).max()) < 0.005
 
 
 # ------------------------------------------------------------------------------------- 3. determinism -------
