@@ -14,14 +14,15 @@ orientation's chart) the two errors agree and reading the orientation where the 
 with ``p' = dp_demo / dsigma`` (the first-order projection of the position error onto the demonstrated path,
 ``eps^2`` = 1 % of the median ``|p'|^2`` so that where the tool barely translates, a pure rotation or a reversal,
 ``delta_p`` is ~0), and ``delta_q`` the same for the orientation (its error ``2 log(q_rollout * conj(q_demo))``
-projected onto the demonstrated rotation rate ``eta``): the orientation primitive at ``sigma_p`` is then,
-to first order, the demonstration's orientation at the position the position primitive has reached.  Each shift
-is limited to a tenth of a basis spacing (``cap tanh(x / cap)``: the first-order projection breaks down for larger
-ones, as at a reversal or with few bases, where it read the orientation of another stroke).  Low-passed
-over a tenth of a basis spacing (the samples' residual noise), tapered to 0 over one basis spacing at either end
-and kept increasing (at least 20 % of the phase's own rate).  It is computed once from the skill's default rollout and applied to every rollout (any start or goal) and,
-through :meth:`PhaseMap.phase`, to the online orientation and force systems' phase input, so the offline rollout
-and the Drake run read the same thing.  The phase itself, and so the feed, are untouched.
+projected onto the demonstrated rotation rate ``eta``): the orientation primitive at ``sigma_p`` is then, to first
+order, the demonstration's orientation at the position the position primitive has reached.  Each shift is limited to a
+tenth of a basis spacing (``cap tanh(x / cap)``: the first-order projection breaks down for larger ones, as at a
+reversal or with few bases, where it read the orientation of another stroke).  Low-passed over a tenth of a basis
+spacing (the samples' residual noise), tapered to 0 over one basis spacing at either end and kept increasing (at
+least 20 % of the phase's own rate).  It is computed once from the skill's default rollout and applied to every
+rollout (any start or goal) and, through :meth:`PhaseMap.phase`, to the online orientation and force systems' phase
+input, so the offline rollout and the Drake run read the same thing.  The phase itself, and so the feed, are
+untouched.
 """
 from __future__ import annotations
 
@@ -102,7 +103,8 @@ def position_phase_map(sigma: np.ndarray, demo_position: np.ndarray, rollout_pos
     sigma = np.asarray(sigma, dtype=float)
     p, r = np.asarray(demo_position, dtype=float), np.asarray(rollout_position, dtype=float)
     if p.shape != (len(sigma), 3) or r.shape != p.shape:
-        raise ValueError(f"demo_position/rollout_position: expected shape ({len(sigma)}, 3), got {p.shape} and {r.shape}")
+        raise ValueError(f"demo_position/rollout_position: expected shape ({len(sigma)}, 3), got {p.shape} and "
+                         f"{r.shape}")
     du = float(sigma[1] - sigma[0])
     spacing = 1.0 / (n_basis - 1)
     cap = MAX_SHIFT * spacing

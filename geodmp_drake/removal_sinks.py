@@ -13,7 +13,8 @@ from .chamfer_process import EdgeCrossSections
 from .removal import DoseMap, check_resolution
 from .synthetic import ChamferGeometry
 
-__all__ = ["panel_coating_sink", "DISC_RADIUS", "DISC_FACE_OFFSET", "EDGE_BREAK", "EDGE_GEOMETRIES", "TOOL_PATCH", "edge_geometry", "removal_sink"]
+__all__ = ["panel_coating_sink", "DISC_RADIUS", "DISC_FACE_OFFSET", "EDGE_BREAK", "EDGE_GEOMETRIES", "TOOL_PATCH",
+           "edge_geometry", "removal_sink"]
 
 EDGE_BREAK = 4e-4  # m: the break of the sharp-edged workpiece (models/generate_edge_workpiece.py)
 # The edge each workpiece model carries (its ChamferGeometry; ``bevel`` = the supplied corner's break).

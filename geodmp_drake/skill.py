@@ -4,11 +4,11 @@
     run = skill.execute(feed_rate=0.02, dt=1e-3)            # a Demonstration sampled at 1 kHz
     skill.save("chamfer.npz"); GrindingSkill.load("chamfer.npz")
 
-Fitting smooths the demonstration (:func:`~geodmp_drake.demonstration.smooth`), removes its pauses and resamples it at
-equal steps of pose-path length (:func:`~geodmp_drake.demonstration.resample_by_length`), then fits each primitive
+Fitting smooths the demonstration (:func:`~geodmp_drake.demonstration.smooth`), removes its pauses and resamples it
+at equal steps of pose-path length (:func:`~geodmp_drake.demonstration.resample_by_length`), then fits each primitive
 as a function of that one progress ``sigma``.  A rollout integrates the primitives once on the ``sigma`` grid
-(:class:`~geodmp_drake.rollout.SkillRollout`): since nothing in them depends on time, execution at any feed rate, or online in a Drake
-diagram, only maps time to ``sigma`` (:mod:`geodmp_drake.timing`) and reads the rollout there.
+(:class:`~geodmp_drake.rollout.SkillRollout`): since nothing in them depends on time, execution at any feed rate, or
+online in a Drake diagram, only maps time to ``sigma`` (:mod:`geodmp_drake.timing`) and reads the rollout there.
 """
 from __future__ import annotations
 
@@ -36,8 +36,8 @@ class SkillConfig:
     n_samples : grid points in ``sigma`` for learning and for rollouts.
     smoothing : std [s] of the Gaussian low-pass applied to the demonstration before anything is differentiated.
     smoothing_length : the most path [m] the low-pass may average over at the motion's fast speed (95th
-        percentile): a fast motion gets a shorter time constant (:func:`~geodmp_drake.demonstration.smoothing_for_speed`);
-        None keeps ``smoothing`` whatever the speed.
+        percentile): a fast motion gets a shorter time constant
+        (:func:`~geodmp_drake.demonstration.smoothing_for_speed`); None keeps ``smoothing`` whatever the speed.
     speed_floor : a time term ``(c dt)^2`` in the phase's metric, ``c`` = this fraction of the median moving speed
         (:func:`~geodmp_drake.demonstration.resample_by_length`); 0 is the pure pose-path length.
     converge : fraction of the path over which the end residual is blended out (0 disables).

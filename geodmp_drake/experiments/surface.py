@@ -4,23 +4,24 @@
 
 The free-form panel carries 2.5 mm of putty under paint, 2 mm thick on the left half and 1 mm on the right
 (``removal.coating_*`` of the scenario, ``diagrams/experiment_surface.yaml``).  The surface, its force field and the
-fine passes a1-a7 (along x) and b1-b6 (along y) come from the encoded demonstrations
-in one of three plans (:func:`plan_passes`): ``paper``, the paper's a1-a7 / b1-b6 25 mm inside the demonstrated area
-(as ``diagrams/surface_coverage.py``: the disc's rim stays on the panel); ``area``, the same family at the paper
-plan's spacing over the whole demonstrated area (the operator's own passes ran there); ``flat`` (the default), the
-same family over that area at the spacings nearest the paper's where the disc's overlapping doses sum flat.  The
-outer passes of ``area`` and ``flat`` let the disc overhang the panel's edge, as a sander runs off an edge to grind
-up to it (the map reaches a disc radius beyond the panel; nothing there carries pressure).  Every
-pass is set down on the move and lifted off where it stops at its end (:func:`geodmp_drake.coating_contact.trim_dwell`:
-the steps where the disc stands pressed and spinning at a pass's ends are not ground).  Every pass is learnt and ground as its own run on the coating the passes before it left: the disc's pressure over its
-face follows the coating that remains (:mod:`geodmp_drake.coating_contact`, an elastic foundation normalised to the
-simulated contact's force), so a cleaned strip carries no pressure while paint stands beside it; the simulated
-contact itself runs on the bare panel (the coating's millimetres are not in its geometry).  Then the same passes
-once more at one constant force, the learned field's mean along the passes, with the same k_p.
+fine passes a1-a7 (along x) and b1-b6 (along y) come from the encoded demonstrations in one of three plans
+(:func:`plan_passes`): ``paper``, the paper's a1-a7 / b1-b6 25 mm inside the demonstrated area (as
+``diagrams/surface_coverage.py``: the disc's rim stays on the panel); ``area``, the same family at the paper plan's
+spacing over the whole demonstrated area (the operator's own passes ran there); ``flat`` (the default), the same
+family over that area at the spacings nearest the paper's where the disc's overlapping doses sum flat.  The outer
+passes of ``area`` and ``flat`` let the disc overhang the panel's edge, as a sander runs off an edge to grind up to
+it (the map reaches a disc radius beyond the panel; nothing there carries pressure).  Every pass is set down on the
+move and lifted off where it stops at its end (:func:`geodmp_drake.coating_contact.trim_dwell`: the steps where the
+disc stands pressed and spinning at a pass's ends are not ground).  Every pass is learnt and ground as its own run on
+the coating the passes before it left: the disc's pressure over its face follows the coating that remains
+(:mod:`geodmp_drake.coating_contact`, an elastic foundation normalised to the simulated contact's force), so a
+cleaned strip carries no pressure while paint stands beside it; the simulated contact itself runs on the bare panel
+(the coating's millimetres are not in its geometry).  Then the same passes once more at one constant force, the
+learned field's mean along the passes, with the same k_p.
 
-``paint_removed_pct``: the share of the passes' planned footprint (the disc's width along each pass; its cells on
-the panel, where there is coating) where no paint remains; ``putty_worn_pct``: the share where the putty lost more than 0.2 mm; both also per half and on the
-footprint's interior (more than one disc radius inside its edge).
+``paint_removed_pct``: the share of the passes' planned footprint (the disc's width along each pass; its cells on the
+panel, where there is coating) where no paint remains; ``putty_worn_pct``: the share where the putty lost more than
+0.2 mm; both also per half and on the footprint's interior (more than one disc radius inside its edge).
 Writes ``metrics.json``, ``coating_<mode>.png``, ``report.html``, ``dose_<mode>.npz`` (the final dose map) and
 ``tool_<mode>.npz`` (every removal step's tool motion and force, pass by pass: the removal replays on other
 coating parameters without simulating again, ``bench/coating_study.py``).
@@ -209,7 +210,8 @@ def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat") -> d
                                  "mean_force_N": float(np.mean(res.logs["measured_force"][:, 0][
                                      res.logs["desired_force"][:, 0] > 0.5 * f_mean])),
                                  "real_time_factor": m["real_time_factor"], "lost_dose": sink.map.lost,
-                                 "dwell_trimmed_s": float(sum(st[2] for st in simulated) - sum(st[2] for st in ground))})
+                                 "dwell_trimmed_s": float(sum(st[2] for st in simulated)
+                                                          - sum(st[2] for st in ground))})
                 bar.update(1)
             cx = float(base.workpiece_position[0])
             results[mode] = {**coating_metrics(base.removal, total, X, footprint, cx), "passes": per_pass,
@@ -271,6 +273,7 @@ def _report(metrics: dict, out: Path) -> None:
     tg = "".join(f"<li>{k}: <b>{'met' if v else 'not met'}</b></li>" for k, v in metrics["targets"].items())
     (out / "report.html").write_text(
         "<html><body style='font-family:sans-serif'><h1>Coating experiment</h1>"
-        f"<p>plan {metrics['plan']}: passes {', '.join(metrics['passes'])}; constant force {metrics['constant_force_N']:.2f} N; coating "
+        f"<p>plan {metrics['plan']}: passes {', '.join(metrics['passes'])}; constant force "
+        f"{metrics['constant_force_N']:.2f} N; coating "
         f"{metrics['coating']}</p><table border=1 cellpadding=3><tr>{head}</tr>{rows}</table><ul>{tg}</ul>"
         f"{imgs}</body></html>")

@@ -48,11 +48,12 @@ class OnlinePrimitiveSystem(LeafSystem):
     reading them costs no Python call.  ``offset``: 0 < offset < period (default: half a period).
 
     Inputs: ``phase`` (3), read through ``phase_map`` if one is given (the skill's
-    :class:`~geodmp_drake.phase_sync.PhaseMap`, for the orientation and force systems); ``goal`` (optional): a value that differs from the goal in force is checked
-    (:meth:`_check_goal`) and handed to the core; ``task_frame`` (7, optional): the measured workpiece pose, a new
-    one starts a blend (:class:`geodmp_drake.task_frame.TaskFrame`).  Bad input is refused: the previous value is
-    kept, and the reason is logged (logger ``geodmp_drake.online``, once per distinct message) and kept in
-    :attr:`refusals` as ``(time, message)``; no output ever sees a refused value.
+    :class:`~geodmp_drake.phase_sync.PhaseMap`, for the orientation and force systems); ``goal`` (optional): a value
+    that differs from the goal in force is checked (:meth:`_check_goal`) and handed to the core; ``task_frame`` (7,
+    optional): the measured workpiece pose, a new one starts a blend
+    (:class:`geodmp_drake.task_frame.TaskFrame`).  Bad input is refused: the previous value is kept, and the reason is
+    logged (logger ``geodmp_drake.online``, once per distinct message) and kept in :attr:`refusals` as ``(time,
+    message)``; no output ever sees a refused value.
     """
 
     def __init__(self, state0: np.ndarray, goal_size: int, period: float, task_frame: TaskFrame | None,
