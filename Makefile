@@ -50,6 +50,8 @@ bench: $(VENV)/.installed
 	$(PY) bench/wiping.py --out bench/results
 	$(PY) bench/repeats.py --out bench/results
 	$(PY) bench/drake_feed.py --out bench/results
+	$(PY) bench/fit_floor.py --out bench/results
+	$(PY) bench/model_error.py --out bench/results
 
 clean:
 	rm -rf $(VENV) $(OUT)
