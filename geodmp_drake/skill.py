@@ -175,16 +175,17 @@ class GrindingSkill:
 
     def phase_map(self, default=None) -> PhaseMap | None:
         """Where the orientation and force primitives are read (:mod:`geodmp_drake.phase_sync`), computed once from
-        the default rollout (``default`` = its (position, quaternion) if the caller has them); None with
-        ``synchronize=False``."""
+        the default rollout's unmapped (position, quaternion): ``default`` when the rollout passes them, else by
+        computing the default rollout (which asks for the map with them); None with ``synchronize=False``."""
         self._require_fit()
         if not self.config.synchronize:
             return None
+        if self._phase_map is None and default is None:
+            self._default_rollout = None  # a cached one was made without the map
+            self.rollout()  # integrates the primitives once and calls back here with its (position, quaternion)
         if self._phase_map is None:
-            grid, c = self.samples.sigma, self.config.converge
-            p, q = default if default is not None else (self.position.rollout(grid, converge=c)[0],
-                                                         self.orientation.rollout(grid, converge=c)[0])
-            self._phase_map = position_phase_map(grid, self.samples.position, p, self.config.n_basis,
+            p, q = default
+            self._phase_map = position_phase_map(self.samples.sigma, self.samples.position, p, self.config.n_basis,
                                                  self.samples.quaternion, q)
         return self._phase_map
 

@@ -69,6 +69,4 @@ def load_skill(cls, path):
             # a truncated file, a foreign config or a corrupted field: say which file, not a bare KeyError
             raise ValueError(f"path: {str(path)!r} is not a complete {name}: {type(exc).__name__}: {exc}") from None
     skill._default_rollout = None
-    if hasattr(skill, "_phase_map"):
-        skill._phase_map = None
     return skill
