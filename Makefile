@@ -9,6 +9,7 @@ OUT ?= out
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test,bench]'
+	$(PY) -m geodmp_drake.impedance_kernel  # compile the impedance law once (numba caches it)
 	touch $@
 
 test: $(VENV)/.installed

@@ -7,7 +7,8 @@ it importable under that name; its models come along), both chamfer diagrams (``
 skill) are simulated from 0 to ``--end`` s in alternating 0.25 s chunks (which one goes first alternates too), and
 the thread CPU time (``time.thread_time``) of each after ``--start`` is summed.  Every log of the run
 (``GrindingDiagram.loggers``) is compared element by element: the largest difference relative to the largest
-magnitude of the reference's log.  Each round builds both diagrams afresh.  Table and JSON
+magnitude of the reference's log.  Each round builds both diagrams afresh, which one first alternating by round
+(of two identical diagrams, the one built second ran 1-2 % cheaper).  Table and JSON
 (``bench/results/step_vs_ref.json``): the CPU ratio this / reference per round, and the logs' differences.
 """
 from __future__ import annotations
@@ -43,7 +44,8 @@ def _build(package: str):
 
 
 def one_round(start: float, end: float, k: int) -> dict:
-    runs = [_build("geodmp_drake"), _build(REF)]
+    # Which diagram is built first alternates by round too (the second one built runs ~1-2 % cheaper: memory).
+    runs = [_build("geodmp_drake"), _build(REF)] if k % 2 == 0 else [_build(REF), _build("geodmp_drake")][::-1]
     load = os.getloadavg()
     cpu, t = [0.0, 0.0], 0.0
     while t < end - 1e-9:

@@ -17,16 +17,17 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, Multiplexer
 
 from . import quaternion as quat
 from .contact_log import ContactSummary, add_contact_log
+from .shared_log import add_shared_log
 from .feasibility import check_pressing_force
 from .impedance import ImpedanceGains
 from .scenario import Scenario
 from .skill import GrindingSkill, SkillRollout
 from .station import add_grinding_station, make_station_plant, nominal_posture
-from .systems.approach_supervisor import ApproachSupervisor
+from .systems.approach_supervisor import DESIRED_SIZES, ApproachSupervisor
 from .systems.contact_force import ToolContactForce
 from .systems.geodesic_phase import GeodesicPhase
 from .systems.impedance_controller import CartesianImpedanceController
@@ -146,8 +147,11 @@ def build_grinding_diagram(scenario: Scenario, skill: GrindingSkill, *, meshcat:
     builder.Connect(frc.GetOutputPort("force"), approach.GetInputPort("reference_force"))
 
     controller, sensor = add_impedance_control(builder, station, q_path[0], scenario.gains, period=scenario.control_period)
-    for name in ("desired_pose", "desired_velocity", "desired_acceleration", "desired_force"):
-        builder.Connect(approach.GetOutputPort(name), controller.GetInputPort(name))
+    # The controller reads the approach's four outputs through a C++ demultiplexer: one Python call per step.
+    desired = builder.AddNamedSystem("desired_demux", Demultiplexer(list(DESIRED_SIZES)))
+    builder.Connect(approach.GetOutputPort("desired"), desired.get_input_port())
+    for i, name in enumerate(("desired_pose", "desired_velocity", "desired_acceleration", "desired_force")):
+        builder.Connect(desired.get_output_port(i), controller.GetInputPort(name))
     builder.Connect(posture.GetOutputPort("nominal_posture"), controller.GetInputPort("nominal_posture"))
     builder.Connect(al.GetOutputPort("tangent"), controller.GetInputPort("path_tangent"))
     tcp = builder.AddNamedSystem("tcp_pose", TcpPoseSensor(plant, station.tcp_frame))
@@ -162,21 +166,16 @@ def build_grinding_diagram(scenario: Scenario, skill: GrindingSkill, *, meshcat:
                                                         scenario.push.duration, scenario.push.force))
         builder.Connect(push.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
 
-    # Logs at the control period, except the contact (normal force, force in world, in-contact flag), checked on
-    # every plant step: logged by C++ systems, summarized after the run (geodmp_drake.contact_log).
+    # Logs at the control period in one C++ sink (geodmp_drake.shared_log), except the contact (normal force, force
+    # in world, in-contact flag), checked on every plant step: logged by C++ systems, summarized after the run
+    # (geodmp_drake.contact_log).
     slow = scenario.control_period
-    loggers = {name: LogVectorOutput(port, builder, period) for name, port, period in (
-        ("phase", phase.GetOutputPort("phase"), slow),
-        ("tracking_error", phase.GetOutputPort("tracking_error"), slow),
-        ("accepted_lag", phase.GetOutputPort("accepted_lag"), slow),
-        ("desired_pose", approach.GetOutputPort("desired_pose"), slow),
-        ("desired_force", approach.GetOutputPort("desired_force"), slow),
-        ("measured_pose", tcp.GetOutputPort("tcp_pose"), slow),
-        ("measured_force", sensor.GetOutputPort("normal_force"), slow),
-        ("torque", controller.GetOutputPort("iiwa_torque"), slow),
-    )} | {"contact": add_contact_log(builder, station)}
-    for name, lg in loggers.items():
-        lg.set_name(f"log_{name}")
+    loggers = add_shared_log(builder, {
+        "phase": phase.GetOutputPort("phase"), "tracking_error": phase.GetOutputPort("tracking_error"),
+        "accepted_lag": phase.GetOutputPort("accepted_lag"), "desired_pose": desired.get_output_port(0),
+        "desired_force": desired.get_output_port(3), "measured_pose": tcp.GetOutputPort("tcp_pose"),
+        "measured_force": sensor.GetOutputPort("normal_force"), "torque": controller.GetOutputPort("iiwa_torque"),
+    }, slow, "log_control") | {"contact": add_contact_log(builder, station)}
 
     removal = add_material_removal(builder, station, scenario, ro) if scenario.removal.enabled else None
     viewer = None

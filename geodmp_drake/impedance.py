@@ -33,10 +33,9 @@ import typing
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy.linalg import lapack
 
+from . import impedance_kernel as kernel
 from .primitives.validation import finite_vector
-from .quaternion import matrix_to_rotation_vector, to_matrix
 
 __all__ = ["ImpedanceGains", "ImpedanceLaw"]
 
@@ -115,15 +114,6 @@ class ImpedanceGains:
                 raise ValueError(f"{f.name}: expected a finite number {'> 0' if strictly else '>= 0'}, got {value!r}")
 
 
-def _solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``A^-1 B`` by LAPACK's gesv, as ``np.linalg.solve`` computes it, without its ~4 us of overhead on tiny
-    matrices (the hot path)."""
-    _, _, X, info = lapack.dgesv(A, B)
-    if info > 0:
-        raise np.linalg.LinAlgError("Singular matrix")
-    return X
-
-
 class ImpedanceLaw:
     """The control law of the module docstring for an arm of ``n`` joints, once per control ``period`` [s].
 
@@ -141,29 +131,25 @@ class ImpedanceLaw:
         if np.any(self.limits <= 0.0):
             raise ValueError(f"effort_limits: expected {n} limits > 0 N m, got {self.limits.tolist()}")
         g = gains
-        self._k_task = np.array([g.rotational_stiffness] * 3 + [g.translational_stiffness] * 3)
-        self._two_zeta = 2.0 * g.damping_ratio
-        self._force_damping_scale = 2.0 * g.force_damping_ratio * np.sqrt(g.contact_stiffness)
-        self._eps6 = 1e-8 * np.eye(6)  # regularizes J M^-1 J^T near singular postures
-        self._eye6 = np.eye(6)
         damping = finite_vector(model_damping, n, "model_damping")
-        self._joint_damping = g.joint_damping - (damping if g.compensate_model_damping else 0.0)
-        self._neg_limits = -self.limits
-        # Scratch of torque(): the world-frame quantities, as columns of two 3-row blocks, that one matmul rotates
-        # into the TCP frame: J_W (n columns), A_des - Jdot v, V_des, and 3 columns holding R_W,des in the upper
-        # block and p_des - p_WT, the path tangent and 0 in the lower one.
-        self._world_cols = np.zeros((6, n + 5))
+        joint_damping = g.joint_damping - (damping if g.compensate_model_damping else np.zeros(n))
+        # The kernel's constants, in the order of impedance_kernel.impedance_torque's parameters after has_tangent.
+        self._constants = (
+            np.array([g.rotational_stiffness] * 3 + [g.translational_stiffness] * 3), 2.0 * g.damping_ratio,
+            -1.0 if g.force_damping is None else float(g.force_damping),
+            2.0 * g.force_damping_ratio * math.sqrt(g.contact_stiffness), float(g.force_blend),
+            float(g.max_force_rate), float(g.contact_stiffness), self.period, float(g.force_integral_gain),
+            float(g.force_integral_limit), float(g.contact_threshold), float(g.friction_feedforward),
+            float(g.friction_lag_scale), float(g.nullspace_stiffness), float(g.nullspace_damping),
+            np.asarray(joint_damping, dtype=float), self.limits)
+        self._zero3 = np.zeros(3)
 
     def force_integral(self, f_int: float, f_des: float, f_meas: float, w: float) -> float:
         """Next clamped integral of the force error: it runs in force mode while in contact, holds in force mode
         without contact, and bleeds towards 0 (time constant 0.1 s) out of force mode."""
         g = self.gains
-        if w >= 1.0:
-            if f_meas > g.contact_threshold:
-                f_int += g.force_integral_gain * (f_des - f_meas) * self.period
-        else:
-            f_int *= max(0.0, 1.0 - self.period / 0.1)
-        return float(min(max(f_int, -g.force_integral_limit), g.force_integral_limit))
+        return float(kernel.force_integral(float(f_int), float(f_des), float(f_meas), float(w), self.period,
+                                           g.force_integral_gain, g.force_integral_limit, g.contact_threshold))
 
     def torque(self, q, v, M, Cv, tau_g, J_W, Jdot_v_W, X_WT, pose_des, V_des, A_des, f_des: float, f_meas: float,
                f_int: float, q_nom, f_rate: float = 0.0, tangent: np.ndarray | None = None):
@@ -177,51 +163,8 @@ class ImpedanceLaw:
         contact damping does not make the force lag a ramp).  ``tangent`` (3, world, unit), when given, is the path
         tangent along which a lagging tool's friction is compensated towards its command.
         """
-        # Hot path (once per control step): few, larger numpy calls; scalars as Python floats.
-        n, g = self.n, self.gains
-        cols = self._world_cols
-        cols[:, :n] = J_W
-        np.subtract(A_des, Jdot_v_W, out=cols[:, n])
-        cols[:, n + 1] = V_des
-        cols[:3, n + 2:] = to_matrix(pose_des[3:])
-        np.subtract(pose_des[:3], X_WT[:3, 3], out=cols[3:, n + 2])
-        cols[3:, n + 3] = 0.0 if tangent is None else tangent
-        # Everything in the TCP frame's axes: R_WT^T rotates both 3-row blocks of every column at once.
-        tcp = (X_WT[:3, :3].T @ cols.reshape(2, 3, n + 5)).reshape(6, n + 5)
-        J, a_des, V_des = tcp[:, :n], tcp[:, n], tcp[:, n + 1]
-        e_pos = tcp[3:, n + 2].tolist()
-        e = np.array(matrix_to_rotation_vector(tcp[:3, n + 2:]) + tuple(e_pos))  # [R_WT^T R_W,des; p error]
-        e_dot = V_des - J @ v
-        w = min(max(f_des / g.force_blend, 0.0), 1.0)
-        e_dot[5] += w * min(max(f_rate, -g.max_force_rate), g.max_force_rate) / g.contact_stiffness
-        # Task inertia.  M is only solved against; Lambda is needed explicitly (its diagonal sets the damping and
-        # it multiplies a vector), so the 6x6 matrix is inverted once.
-        Minv_JT = _solve(M, J.T)
-        Lam = _solve(J @ Minv_JT + self._eps6, self._eye6)
-        # Stiffness / damping per axis; the tool axis (index 5) blends to force control.
-        k = self._k_task.copy()
-        k[5] *= 1.0 - w
-        d = self._two_zeta * np.sqrt(k * np.maximum(Lam.diagonal(), 0.0))
-        d_force = g.force_damping if g.force_damping is not None else \
-            self._force_damping_scale * math.sqrt(max(Lam[5, 5], 0.0))
-        d[5] = (1.0 - w) * d[5] + w * d_force
-        f_int = self.force_integral(f_int, f_des, f_meas, w)
-        # Null-space posture torque; its dynamically consistent projection N^T tau0 = tau0 - J^T Lam J M^-1 tau0
-        # is folded into the task force: J^T F + N^T tau0 = J^T (F - Lam J M^-1 tau0) + tau0.
-        tau0 = g.nullspace_stiffness * (q_nom - q) - g.nullspace_damping * v
-        F = Lam @ (a_des - Minv_JT.T @ tau0) + k * e + d * e_dot
-        F[5] += max(f_des, 0.0) + w * f_int
-        if g.friction_feedforward > 0.0 and f_meas > 0.0:
-            vx, vy = V_des[3:5].tolist()
-            if tangent is not None and g.friction_lag_scale > 0.0:
-                # A lag along the path counts like a desired speed of up to 10 mm/s towards the command.
-                tx, ty, tz = tcp[3:, n + 3].tolist()
-                ex, ey, ez = e_pos
-                s = 1e-2 * min(max((tx * ex + ty * ey + tz * ez) / g.friction_lag_scale, -1.0), 1.0)
-                vx, vy = vx + s * tx, vy + s * ty
-            scale = g.friction_feedforward * f_meas / math.sqrt(vx * vx + vy * vy + 1e-6)
-            F[3] += scale * vx
-            F[4] += scale * vy
-        tau = J.T @ F + Cv - tau_g + tau0 - self._joint_damping * v
-        np.maximum(tau, self._neg_limits, out=tau)
-        return np.minimum(tau, self.limits, out=tau), f_int
+        tau, f_int = kernel.impedance_torque(
+            q, v, M, Cv, tau_g, J_W, Jdot_v_W, X_WT, pose_des, V_des, A_des, float(f_des), float(f_meas),
+            float(f_int), q_nom, float(f_rate), self._zero3 if tangent is None else tangent, tangent is not None,
+            *self._constants)
+        return tau, float(f_int)

@@ -137,8 +137,9 @@ def test_every_primitive_reads_the_one_shared_phase(nominal):
         others = {gd.systems[name].get_input_port(i).get_name() for i in range(gd.systems[name].num_input_ports())}
         assert others - {"phase"} <= ONLINE_INPUTS, f"{name} reads something besides the phase"
         assert not any((name, port) in incoming for port in ONLINE_INPUTS), name
-    # Nothing else drives a 'phase' input, and the phase is closed through the measured TCP pose.
-    assert {k for k, (src, _) in incoming.items() if src is phases[0] and k[1] != "data"} == \
+    # Nothing else drives a 'phase' input (the loggers aside), and the phase is closed through the measured TCP pose.
+    logs = {"log_control_mux"}
+    assert {k for k, (src, _) in incoming.items() if src is phases[0] and k[1] != "data" and k[0] not in logs} == \
         {(n, "phase") for n in ("al_dmp", "geo_dmp", "force_rbf", "posture")}
     src, port = incoming["phase", "tcp_pose"]
     assert src is gd.systems["tcp_pose"] and port == "tcp_pose"
@@ -160,9 +161,11 @@ def test_controller_ports_and_wiring(nominal):
                      "desired_force": 1, "measured_force": 1, "nominal_posture": 7, "path_tangent": 3}
     assert c.num_output_ports() == 1 and c.GetOutputPort("iiwa_torque").size() == 7
     incoming = _incoming(gd.diagram)
-    for name in ("desired_pose", "desired_velocity", "desired_acceleration", "desired_force"):
-        src, port = incoming["impedance_controller", name]
-        assert src is gd.systems["approach"] and port == name
+    # The approach's four outputs reach the controller through a C++ demultiplexer of its stacked 'desired' output.
+    demux, _ = incoming["impedance_controller", "desired_pose"]
+    assert incoming[demux.get_name(), "u0"] == (gd.systems["approach"], "desired")
+    for i, name in enumerate(("desired_pose", "desired_velocity", "desired_acceleration", "desired_force")):
+        assert incoming["impedance_controller", name] == (demux, f"y{i}"), name
     assert incoming["impedance_controller", "measured_force"] == (gd.systems["tool_force_sensor"], "normal_force")
     assert incoming["impedance_controller", "nominal_posture"] == (gd.systems["posture"], "nominal_posture")
     assert incoming["impedance_controller", "iiwa_state"][0] is gd.plant
