@@ -39,7 +39,8 @@ WRAPPED = {  # label -> (class, callbacks)
     "primitives (3)": (online_primitive.OnlinePrimitiveSystem, ("_update",)),
     "force sensor (Python)": (contact_force.ToolContactForce, ("_calc_all", "_calc_normal")),
     "phase": (geodesic_phase.GeodesicPhase, ("_update",)),
-    "approach": (approach_supervisor.ApproachSupervisor, ("_calc_all", "_calc_grinding")),
+    "approach": (approach_supervisor.ApproachSupervisor, ("_calc_pose", "_calc_velocity", "_calc_acceleration",
+                                                         "_calc_force", "_calc_grinding")),
     "TCP pose": (sensors.TcpPoseSensor, ("_calc",)),
     "posture": (sensors.PostureReference, ("_calc",)),
 }

@@ -17,17 +17,17 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, Multiplexer
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
 from . import quaternion as quat
 from .contact_log import ContactSummary, add_contact_log
-from .shared_log import add_shared_log
 from .feasibility import check_pressing_force
 from .impedance import ImpedanceGains
 from .scenario import Scenario
+from .shared_log import add_shared_log
 from .skill import GrindingSkill, SkillRollout
 from .station import add_grinding_station, make_station_plant, nominal_posture
-from .systems.approach_supervisor import DESIRED_SIZES, ApproachSupervisor
+from .systems.approach_supervisor import ApproachSupervisor
 from .systems.contact_force import ToolContactForce
 from .systems.geodesic_phase import GeodesicPhase
 from .systems.impedance_controller import CartesianImpedanceController
@@ -147,11 +147,8 @@ def build_grinding_diagram(scenario: Scenario, skill: GrindingSkill, *, meshcat:
     builder.Connect(frc.GetOutputPort("force"), approach.GetInputPort("reference_force"))
 
     controller, sensor = add_impedance_control(builder, station, q_path[0], scenario.gains, period=scenario.control_period)
-    # The controller reads the approach's four outputs through a C++ demultiplexer: one Python call per step.
-    desired = builder.AddNamedSystem("desired_demux", Demultiplexer(list(DESIRED_SIZES)))
-    builder.Connect(approach.GetOutputPort("desired"), desired.get_input_port())
-    for i, name in enumerate(("desired_pose", "desired_velocity", "desired_acceleration", "desired_force")):
-        builder.Connect(desired.get_output_port(i), controller.GetInputPort(name))
+    for name in ("desired_pose", "desired_velocity", "desired_acceleration", "desired_force"):
+        builder.Connect(approach.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(posture.GetOutputPort("nominal_posture"), controller.GetInputPort("nominal_posture"))
     builder.Connect(al.GetOutputPort("tangent"), controller.GetInputPort("path_tangent"))
     tcp = builder.AddNamedSystem("tcp_pose", TcpPoseSensor(plant, station.tcp_frame))
@@ -172,8 +169,8 @@ def build_grinding_diagram(scenario: Scenario, skill: GrindingSkill, *, meshcat:
     slow = scenario.control_period
     loggers = add_shared_log(builder, {
         "phase": phase.GetOutputPort("phase"), "tracking_error": phase.GetOutputPort("tracking_error"),
-        "accepted_lag": phase.GetOutputPort("accepted_lag"), "desired_pose": desired.get_output_port(0),
-        "desired_force": desired.get_output_port(3), "measured_pose": tcp.GetOutputPort("tcp_pose"),
+        "accepted_lag": phase.GetOutputPort("accepted_lag"), "desired_pose": approach.GetOutputPort("desired_pose"),
+        "desired_force": approach.GetOutputPort("desired_force"), "measured_pose": tcp.GetOutputPort("tcp_pose"),
         "measured_force": sensor.GetOutputPort("normal_force"), "torque": controller.GetOutputPort("iiwa_torque"),
     }, slow, "log_control") | {"contact": add_contact_log(builder, station)}
 

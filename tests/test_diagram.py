@@ -161,11 +161,9 @@ def test_controller_ports_and_wiring(nominal):
                      "desired_force": 1, "measured_force": 1, "nominal_posture": 7, "path_tangent": 3}
     assert c.num_output_ports() == 1 and c.GetOutputPort("iiwa_torque").size() == 7
     incoming = _incoming(gd.diagram)
-    # The approach's four outputs reach the controller through a C++ demultiplexer of its stacked 'desired' output.
-    demux, _ = incoming["impedance_controller", "desired_pose"]
-    assert incoming[demux.get_name(), "u0"] == (gd.systems["approach"], "desired")
-    for i, name in enumerate(("desired_pose", "desired_velocity", "desired_acceleration", "desired_force")):
-        assert incoming["impedance_controller", name] == (demux, f"y{i}"), name
+    for name in ("desired_pose", "desired_velocity", "desired_acceleration", "desired_force"):
+        src, port = incoming["impedance_controller", name]
+        assert src is gd.systems["approach"] and port == name
     assert incoming["impedance_controller", "measured_force"] == (gd.systems["tool_force_sensor"], "normal_force")
     assert incoming["impedance_controller", "nominal_posture"] == (gd.systems["posture"], "nominal_posture")
     assert incoming["impedance_controller", "iiwa_state"][0] is gd.plant

@@ -248,9 +248,6 @@ def test_approach_supervisor_profile():
     assert sup.grinding_start_time == pytest.approx(2.0)
     np.testing.assert_allclose(at(2.0, "desired_pose")[:3], pos, atol=1e-12)
     assert at(2.0, "desired_force")[0] == FORCE and at(2.0, "grinding")[0] == 1.0
-    for t in (0.3, 1.0, 1.75, 2.5):  # the stacked output is the four named ones, in order
-        np.testing.assert_array_equal(at(t, "desired"), np.concatenate(
-            [at(t, name) for name in ("desired_pose", "desired_velocity", "desired_acceleration", "desired_force")]))
     with pytest.raises(ValueError, match="approach_time"):
         ApproachSupervisor(approach_time=0.0)
 
