@@ -27,14 +27,20 @@ from _common import environment, parser, table, write_json  # noqa: E402
 RAMP = 0.6  # s: the demonstrations' raised-cosine start and stop (geodmp_drake.synthetic._pass_progress)
 
 
-def ideal_run(lines, removal, origin, feed: float, force=None, dt: float = 0.02) -> dict:
+def ideal_run(lines, removal, origin, feed: float, force=None, dt: float = 0.02, reach: float | None = None,
+              keep_pressure: bool = False) -> dict:
     """The experiment's metrics for passes ``lines`` [(name, start xy, goal xy)] tracked ideally (see the module
-    docstring); ``force`` None: the panel's force field, else a constant [N]."""
+    docstring); ``force`` None: the panel's force field, else a constant [N].  ``reach``: the map's reach beyond the
+    panel (default a disc radius); ``keep_pressure``: the force eased to the disc's share on the panel
+    (:func:`geodmp_drake.synthetic_overhang.disc_share_on`, as the demonstrations that run past the edges); beyond
+    the panel the disc lies flat on it (:func:`geodmp_drake.synthetic_overhang.overhang_pose`)."""
     from geodmp_drake.experiments.surface import DISC_RADIUS, coating_metrics, footprint_mask
     from geodmp_drake.removal import ToolMotion, rpm_to_rad_s
     from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, panel_coating_sink
 
-    sink = panel_coating_sink(removal, origin)
+    from geodmp_drake.synthetic_overhang import disc_share_on, overhang_pose
+
+    sink = panel_coating_sink(removal, origin, **({} if reach is None else {"reach": reach}))
     panel = sink.surface
     X, Y = sink.map.centres()
     fp = np.zeros(X.shape, dtype=bool)
@@ -51,11 +57,12 @@ def ideal_run(lines, removal, origin, feed: float, force=None, dt: float = 0.02)
         v = np.gradient(s, dt)
         xy = a + s[:, None] * u
         fp |= footprint_mask(X, Y, xy, DISC_RADIUS) & sink.on_part
-        for p, vk in zip(xy, v):
-            n = panel.normal(p[0], p[1]).ravel()
+        face_all, _, (cx, cy) = overhang_pose(panel, xy[:, 0], xy[:, 1])
+        share = disc_share_on(panel, xy[:, 0], xy[:, 1], DISC_RADIUS) if keep_pressure else np.ones(len(xy))
+        for p, vk, face, qx, qy, sh in zip(xy, v, face_all, cx, cy, share):
+            n = panel.normal(qx, qy).ravel()
             axis = -n / np.linalg.norm(n)
-            face = np.array([p[0], p[1], float(panel.height(p[0], p[1]))])
-            f = float(panel.force(p[0], p[1])) if force is None else float(force)
+            f = float(panel.force(qx, qy)) * sh if force is None else float(force)
             sink.add_tool(ToolMotion(face - DISC_FACE_OFFSET * axis, axis, np.append(vk * u, 0.0), np.zeros(3), omega),
                           f, dt)
     return coating_metrics(removal, sink.map.dose, X, fp, float(origin[0]))
@@ -69,11 +76,18 @@ def main(argv=None) -> int:
     from geodmp_drake.runner import surface_from_scenario
     from geodmp_drake.scenario import load_scenario
 
+    from geodmp_drake.experiments.surface import DISC_RADIUS, paper_inset, part_limit
+    from geodmp_drake.removal_sinks import OVERHANG_SLACK
+
     base = load_scenario(SCENARIO)
     o = np.add(base.workpiece_position, base.workpiece_error)
     _, model = surface_from_scenario(base)
     f_const = 16.0
-    plans = {p: plan_passes(model, p, base.feed_rate) for p in ("paper", "area", "flat")}
+    plans = {p: plan_passes(model, p, base.feed_rate, limit=part_limit(base), inset=paper_inset(base.surface_model))
+             for p in ("paper", "area", "flat")}
+    past = max(0.0, -min(base.surface_model.edge_margin))
+    reach = DISC_RADIUS + (past + OVERHANG_SLACK if past > 0.0 else 0.0)
+    keep = base.surface_model.keep_pressure
     simulated = {}
     for d in args.check:
         m = json.loads((Path(d) / "metrics.json").read_text())
@@ -84,7 +98,7 @@ def main(argv=None) -> int:
         ya = sorted(l[1][1] for l in lines if l[0][0] == "a")
         xb = sorted(l[1][0] for l in lines if l[0][0] == "b")
         for mode, force in (("learned", None), ("constant", f_const)):
-            m = ideal_run(lines, base.removal, o, base.feed_rate, force)
+            m = ideal_run(lines, base.removal, o, base.feed_rate, force, reach=reach, keep_pressure=keep)
             row = {"plan": name, "force": mode, "tracking": "ideal", "passes": f"{na} a + {len(lines) - na} b",
                    "spacing_a_mm": 1e3 * float(np.mean(np.diff(ya))), "spacing_b_mm": 1e3 * float(np.mean(np.diff(xb))),
                    "lines": lines, **m}

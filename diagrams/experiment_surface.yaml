@@ -4,7 +4,10 @@
 # coating's thicknesses and k_p are the documented defaults of geodmp_drake/scenario.py (Removal).
 demonstration: synthetic_surface
 demo_rate: 100.0
-surface_model: {grid: [16, 12], width: 1.5, radius: 0.02, passes: 10}
+# The operator's raster runs 20 mm past the panel's edges (the disc overhanging, held flat on the panel, the force
+# eased to keep the pressure: geodmp_drake/synthetic_overhang.py), as a painter sanding a panel up to its edges does.
+surface_model: {grid: [16, 12], width: 1.5, radius: 0.02, passes: 10, edge_margin: [-0.02, -0.02],
+                keep_pressure: true}
 surface_path: {start: [0.49, -0.04], goal: [0.61, 0.04]}   # replaced by each pass's start and goal
 n_basis: 30
 tool: disc

@@ -25,6 +25,9 @@ EDGE_GEOMETRIES = {"chamfer": ChamferGeometry(), "edge": ChamferGeometry(bevel=E
 TOOL_PATCH = {"burr": 0.003, "pen": 0.0035, "disc": 0.030}
 # The disc's face (models/grinding_disc.sdf): radius [m] and its centre's distance from the tool body's origin [m].
 DISC_RADIUS, DISC_FACE_OFFSET = 0.030, 0.090
+# How far [m] the removal map reaches beyond the disc that runs past the panel's edges: a pass's rollout strays a
+# fraction of a millimetre past its planned ends.
+OVERHANG_SLACK = 0.005
 
 
 def edge_geometry(workpiece: str) -> ChamferGeometry:
@@ -49,9 +52,11 @@ def removal_sink(scenario, rollout=None):
         if scenario.tool != "disc":
             raise ValueError(f"tool: expected 'disc' for removal on the coated panel, got {scenario.tool!r}")
         o = np.add(scenario.workpiece_position, scenario.workpiece_error)
-        sink = panel_coating_sink(r, o)
+        # the demonstrations ran this far past the edges (and a pass's rollout may stray a little past its ends)
+        past = max(0.0, -min(scenario.surface_model.edge_margin))
+        sink = panel_coating_sink(r, o, reach=DISC_RADIUS + (past + OVERHANG_SLACK if past > 0.0 else 0.0))
         if rollout is not None:
-            # the disc's centre stays on the panel; its rim may overhang the edge (the map reaches a radius beyond)
+            # the disc's centre stays on the demonstrated area; its rim may overhang the edge (the map reaches it)
             sink.map.check_covers(rollout.position[:, :2], patch, field="removal map (the panel and the disc's "
                                                                           "overhang)")
         return sink
@@ -60,18 +65,22 @@ def removal_sink(scenario, rollout=None):
     return EdgeCrossSections(geometry, origin, r.k_p, spacing=r.resolution)
 
 
-def panel_coating_sink(removal, origin):
+def panel_coating_sink(removal, origin, reach: float = DISC_RADIUS):
     """The coated panel's :class:`geodmp_drake.coating_contact.CoatingSink` (``removal``: the scenario's
-    ``Removal``; ``origin``: the panel's real position).  Its map reaches one disc radius beyond the panel on every
-    side, so a pass may let the disc overhang the panel's edge (as a sander runs off an edge to grind up to it); the
-    cells beyond the panel are not ``on_part``: nothing there carries the disc's pressure, nor any coating."""
+    ``Removal``; ``origin``: the panel's real position).  Its map reaches ``reach`` [m] (default one disc radius;
+    rounded up to whole cells, so that the cells line up with the panel's edges) beyond the panel on every side, so a pass may let the disc overhang the panel's edge (as a sander runs off an
+    edge to grind up to it); the cells beyond the panel are not ``on_part``: nothing there carries the disc's
+    pressure, nor any coating."""
     from .coating_contact import CoatingSink, DiscTool
     from .synthetic import FreeformPanel
 
+    if not (np.isfinite(reach) and reach >= 0.0):
+        raise ValueError(f"reach: expected a finite distance >= 0 m beyond the panel, got {reach!r}")
+    reach = removal.resolution * np.ceil(reach / removal.resolution - 1e-9)
     o = np.asarray(origin, dtype=float)
     panel = FreeformPanel(origin=tuple(float(v) for v in o))
     half = np.array([0.5 * panel.size_x, 0.5 * panel.size_y])
-    dmap = DoseMap(o[:2] - half - DISC_RADIUS, o[:2] + half + DISC_RADIUS, removal.resolution)
+    dmap = DoseMap(o[:2] - half - reach, o[:2] + half + reach, removal.resolution)
     X, Y = dmap.centres()
     on = (np.abs(X - o[0]) <= half[0]) & (np.abs(Y - o[1]) <= half[1])
     return CoatingSink(dmap, removal.coating_stack(X < o[0]), panel.height(X, Y),

@@ -50,11 +50,15 @@ def demonstration_from_scenario(scenario: Scenario, surface: SurfaceModel | None
 def surface_from_scenario(scenario: Scenario) -> tuple[list[Demonstration], SurfaceModel]:
     """The demonstrations of a surface scenario and the :class:`~geodmp_drake.surface.SurfaceModel` fitted to them:
     ``synthetic_surface`` = ``surface_model.passes`` raster passes over the panel at ``workpiece_position``
-    (``demo_rate``, ``demo_seed``), else every demonstration of the CSV file."""
+    (``demo_rate``, ``demo_seed``, ``surface_model.edge_margin`` / ``keep_pressure``), else every demonstration of the CSV file."""
     enc = scenario.surface_model
     if scenario.demonstration == "synthetic_surface":
+        from .removal_sinks import DISC_RADIUS
+
         demos = surface_demonstrations(enc.passes, scenario.demo_rate, seed=scenario.demo_seed,
-                                       panel=scenario.surface_panel)
+                                       panel=scenario.surface_panel, margin_x=enc.edge_margin[0],
+                                       margin_y=enc.edge_margin[1],
+                                       disc_radius=DISC_RADIUS if enc.keep_pressure else None)
     elif scenario.demonstration == "synthetic_chamfer":
         raise ValueError("demonstration: expected synthetic_surface or a CSV of surface demonstrations for a surface "
                          "encoding, got synthetic_chamfer")

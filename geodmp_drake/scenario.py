@@ -39,7 +39,7 @@ from .impedance import ImpedanceGains
 from .orientation_field import ORIENTATIONS as SURFACE_ORIENTATIONS
 from .scenario_online import GoalChange, Relocalize, _yaml_source, workpiece_error_transform
 from .station import default_plant_config
-from .synthetic import DEFAULT_CHAMFER_POSE, FreeformPanel
+from .synthetic import DEFAULT_CHAMFER_POSE, RASTER_MARGINS, FreeformPanel
 
 __all__ = ["Scenario", "ImpedanceGains", "Approach", "Push", "Visualization", "SurfacePath", "SurfaceEncoding",
            "Relocalize", "GoalChange", "Removal", "ORIENTATIONS", "SYNTHETIC_DEMONSTRATIONS", "load_scenario",
@@ -114,12 +114,17 @@ class SurfaceEncoding:
     """How the demonstrations of a surface scenario are encoded (:class:`geodmp_drake.surface.SurfaceModel`):
     ``grid`` kernel centres per axis ``[n_x, n_y]`` (``[]``: chosen from the demonstrations, ``grid="auto"``),
     ``width`` kernel width in centre spacings, ``radius`` [m] of the orientation mean; ``passes`` is the number of
-    raster passes of ``synthetic_surface`` (:func:`geodmp_drake.synthetic.surface_demonstrations`)."""
+    raster passes of ``synthetic_surface`` (:func:`geodmp_drake.synthetic.surface_demonstrations`), ``edge_margin``
+    ``[x, y]`` [m] their distance from the panel's edges (negative: run that far past them, down to minus the
+    disc's radius, which needs ``keep_pressure``) and ``keep_pressure`` whether the operator eases the force where
+    the disc overhangs an edge, keeping the pressure (:mod:`geodmp_drake.synthetic_overhang`; the ``disc`` tool)."""
 
     grid: list[int] = dc.field(default_factory=lambda: [16, 12])
     width: float = 1.5
     radius: float = 0.02
     passes: int = 10
+    edge_margin: list[float] = dc.field(default_factory=lambda: list(RASTER_MARGINS))
+    keep_pressure: bool = False
 
 
 @dc.dataclass
@@ -385,13 +390,16 @@ class Scenario:
             raise ValueError(f"surface_path: expected start and goal at least 1 mm apart, got {sp.start} and {sp.goal}")
         panel = self.surface_panel
         if panel is not None:
+            self._validate_raster()
+            past = max(0.0, -min(enc.edge_margin))  # how far past the edges the demonstrations run
             for name, (x, y) in points.items():
-                if not panel.contains(x, y):
+                if not panel.contains(x, y, margin=-past - 1e-9):  # (round-off of the edge plus past)
                     o = panel.origin
-                    raise ValueError(f"surface_path.{name}: expected a point on the panel, x in "
-                                     f"[{o[0] - 0.5 * panel.size_x:.4f}, {o[0] + 0.5 * panel.size_x:.4f}] m, y in "
-                                     f"[{o[1] - 0.5 * panel.size_y:.4f}, {o[1] + 0.5 * panel.size_y:.4f}] m, "
-                                     f"got [{x}, {y}]")
+                    where = "on the panel" if past == 0.0 else f"on the panel or at most {past} m past its edges"
+                    raise ValueError(f"surface_path.{name}: expected a point {where}, x in "
+                                     f"[{o[0] - 0.5 * panel.size_x - past:.4f}, {o[0] + 0.5 * panel.size_x + past:.4f}]"
+                                     f" m, y in [{o[1] - 0.5 * panel.size_y - past:.4f}, "
+                                     f"{o[1] + 0.5 * panel.size_y + past:.4f}] m, got [{x}, {y}]")
         if sp.orientation not in SURFACE_ORIENTATIONS:
             raise ValueError(f"surface_path.orientation: expected one of {list(SURFACE_ORIENTATIONS)}, got "
                              f"{sp.orientation!r}")
@@ -404,6 +412,24 @@ class Scenario:
                 raise ValueError(f"surface_model.{name}: expected a finite value > 0, got {v}")
         if enc.passes < 2:
             raise ValueError(f"surface_model.passes: expected an integer >= 2, got {enc.passes}")
+
+
+    def _validate_raster(self) -> None:
+        from .removal_sinks import DISC_RADIUS
+
+        enc = self.surface_model
+        m = enc.edge_margin
+        if len(m) != 2 or not np.all(np.isfinite(m)):
+            raise ValueError(f"surface_model.edge_margin: expected 2 finite numbers [x, y] [m], got {m}")
+        if not isinstance(enc.keep_pressure, bool):
+            raise ValueError(f"surface_model.keep_pressure: expected true or false, got {enc.keep_pressure!r}")
+        if enc.keep_pressure and self.tool != "disc":
+            raise ValueError(f"surface_model.keep_pressure: expected the 'disc' tool (the disc overhangs the edge), "
+                             f"got tool {self.tool!r}")
+        least = -DISC_RADIUS if enc.keep_pressure else 0.0
+        if min(m) < least:
+            raise ValueError(f"surface_model.edge_margin: expected values >= {least} m (past the edges by at most the "
+                             f"disc's radius, with keep_pressure: true), got {m}")
 
 
 def load_scenario(path) -> Scenario:

@@ -21,9 +21,10 @@ from scipy.spatial.transform import Rotation
 
 from . import quaternion as quat
 from .demonstration import Demonstration
+from .synthetic_overhang import disc_share_on, overhang_pose
 
 __all__ = ["ChamferGeometry", "chamfer_demonstration", "DEFAULT_CHAMFER_POSE", "FreeformPanel", "surface_demonstrations",
-           "DEFAULT_PANEL_POSE"]
+           "DEFAULT_PANEL_POSE", "RASTER_MARGINS"]
 
 # Where the default scenarios put the workpiece frame in the robot base frame (x forward, z up) [m].
 DEFAULT_CHAMFER_POSE = (0.50, 0.0, -0.10)
@@ -183,6 +184,8 @@ def chamfer_demonstration(rate: float = 100.0, *, seed: int = 0, geometry: Chamf
 
 # Where the surface scenarios put the panel frame in the robot base frame (panel axes parallel to the base's) [m].
 DEFAULT_PANEL_POSE = (0.55, 0.0, -0.10)
+# The raster of surface_demonstrations by default: its passes 10 mm inside the panel's ends, 7.5 mm inside its sides [m].
+RASTER_MARGINS = (0.010, 0.0075)
 
 
 @dataclass(frozen=True)
@@ -322,11 +325,12 @@ def _pass_progress(n_moving: float, dt: float, rest: float, phase: float, uneven
 
 
 def surface_demonstrations(n_passes: int = 10, rate: float = 100.0, *, seed: int = 0,
-                           panel: SyntheticSurface | None = None, margin_x: float = 0.010, margin_y: float = 0.0075,
+                           panel: SyntheticSurface | None = None, margin_x: float = RASTER_MARGINS[0],
+                           margin_y: float = RASTER_MARGINS[1],
                            feed_speed: float = 0.02, position_noise: float = 5e-5,
                            orientation_noise_deg: float = 0.05, force_noise: float = 0.3,
                            force_drift: float = 0.5, wobble_deg: float = 1.5, yaw_wobble_deg: float = 1.0,
-                           lateral_wander: float = 0.001) -> list[Demonstration]:
+                           lateral_wander: float = 0.001, disc_radius: float | None = None) -> list[Demonstration]:
     """Raster passes of a grinding disc over a :class:`SyntheticSurface` (by default the :class:`FreeformPanel`),
     one :class:`Demonstration` per pass.
 
@@ -350,7 +354,11 @@ def surface_demonstrations(n_passes: int = 10, rate: float = 100.0, *, seed: int
     seed : seeds the per-pass phases and the sensor noise (everything is reproducible).
     panel : the surface (default :class:`FreeformPanel()`; any :class:`SyntheticSurface`, e.g. those of
         :mod:`geodmp_drake.synthetic_surfaces`).
-    margin_x, margin_y : distance [m] of the raster from the panel edges.
+    margin_x, margin_y : distance [m] of the raster from the panel edges; negative (with ``disc_radius``, down to
+        minus it): the passes run that far past the edges, the disc overhanging them.
+    disc_radius : None (default) or the disc's radius [m]: the operator keeps the pressure where the disc overhangs
+        an edge (the force eased to the share of the face on the panel) and beyond an edge holds the disc flat on
+        the panel (:mod:`geodmp_drake.synthetic_overhang`).
     feed_speed : mean feed [m/s].
 
     Returns
@@ -364,8 +372,12 @@ def surface_demonstrations(n_passes: int = 10, rate: float = 100.0, *, seed: int
     if not np.isfinite(feed_speed) or feed_speed <= 0.0:
         raise ValueError(f"feed_speed: expected a speed > 0 m/s, got {feed_speed}")
     panel = panel or FreeformPanel()
-    if not (0.0 <= margin_x < 0.5 * panel.size_x and 0.0 <= margin_y < 0.5 * panel.size_y):
-        raise ValueError(f"margin_x/margin_y: expected margins within half the panel size, got {margin_x}, {margin_y}")
+    if disc_radius is not None and not (np.isfinite(disc_radius) and disc_radius > 0.0):
+        raise ValueError(f"disc_radius: expected None or a finite radius > 0 m, got {disc_radius}")
+    least = -float(disc_radius) if disc_radius is not None else 0.0
+    if not (least <= margin_x < 0.5 * panel.size_x and least <= margin_y < 0.5 * panel.size_y):
+        raise ValueError(f"margin_x/margin_y: expected margins from {least} m (minus disc_radius, or 0 without it) to "
+                         f"half the panel size, got {margin_x}, {margin_y}")
     rng = np.random.default_rng(seed)
     ox, oy = float(panel.origin[0]), float(panel.origin[1])
     x0, x1 = ox - 0.5 * panel.size_x + margin_x, ox + 0.5 * panel.size_x - margin_x
@@ -379,14 +391,18 @@ def surface_demonstrations(n_passes: int = 10, rate: float = 100.0, *, seed: int
         s = np.interp(t, t_fine, prog)
         x = x0 + s * travel if k % 2 == 0 else x1 - s * travel
         y = y_k + lateral_wander * np.sin(2 * np.pi * (x - x0) / 0.09 + phases[1])
-        pos = panel.point(x, y)
+        if disc_radius is None:
+            pos, q_design, (fx, fy), share = panel.point(x, y), panel.orientation(x, y), (x, y), 1.0
+        else:
+            pos, q_design, (fx, fy) = overhang_pose(panel, x, y)
+            share = disc_share_on(panel, x, y, disc_radius)
         # Spatial wobble in the tool frame: tilt about the tool x and y axes, yaw about the tool axis.
         tilt = np.deg2rad(wobble_deg)
         r_tool = np.column_stack([tilt * np.sin(2 * np.pi * (x - x0) / 0.07 + phases[2]),
                                   tilt * np.sin(2 * np.pi * (x - x0) / 0.11 + phases[3]),
                                   np.deg2rad(yaw_wobble_deg) * np.sin(2 * np.pi * (x - x0) / 0.13 + phases[4])])
-        q = quat.multiply(panel.orientation(x, y), quat.from_rotation_vector(r_tool))
-        force = panel.force(x, y) + force_drift * np.sin(2 * np.pi * t / 2.7 + phases[5])
+        q = quat.multiply(q_design, quat.from_rotation_vector(r_tool))
+        force = share * (panel.force(fx, fy) + force_drift * np.sin(2 * np.pi * t / 2.7 + phases[5]))
         pos = pos + rng.normal(0.0, position_noise, pos.shape)
         dq = quat.from_rotation_vector(rng.normal(0.0, np.deg2rad(orientation_noise_deg), (len(t), 3)))
         q = quat.multiply(dq, q)

@@ -191,3 +191,35 @@ def test_pass_plans_keep_the_paper_spacing():
     assert {tuple(p[1]) for p in flat if p[0] == "a1"} == {(0.4599, fa[0])}
     with pytest.raises(ValueError, match="plan"):
         plan_passes(_FlatModel(), "dense", 0.02)
+
+
+def test_pass_plans_over_demonstrations_run_past_the_edges():
+    """Demonstrations run 20 mm past the panel's edges: the paper plan stays where the paper's raster put it, the
+    flat plan runs over the grown area (within the limit) at the spacings it had."""
+    from geodmp_drake.experiments.surface import paper_inset, plan_passes
+    from geodmp_drake.scenario import SurfaceEncoding
+
+    grown = _FlatModel()
+    (x0, x1), (y0, y1) = _FlatModel.bounds
+    grown.bounds = ((x0 - 0.03, x1 + 0.03), (y0 - 0.0275, y1 + 0.0275))
+    inset = paper_inset(SurfaceEncoding(edge_margin=[-0.02, -0.02]))
+    assert inset == pytest.approx((0.03, 0.0275))
+    assert paper_inset(SurfaceEncoding()) == (0.0, 0.0)
+    before = plan_passes(_FlatModel(), "paper", 0.02)
+    after = plan_passes(grown, "paper", 0.02, inset=inset)
+    np.testing.assert_allclose([p[1] + p[2] for p in after], [p[1] + p[2] for p in before], atol=1e-12)
+    flat0, flat = plan_passes(_FlatModel(), "flat", 0.02), plan_passes(grown, "flat", 0.02, inset=inset)
+    for key in "ab":
+        i = 1 if key == "a" else 0
+        c0 = sorted(p[1][i] for p in flat0 if p[0][0] == key)
+        c = sorted(p[1][i] for p in flat if p[0][0] == key)
+        assert np.diff(c).mean() == pytest.approx(np.diff(c0).mean()) and len(c) > len(c0)
+    limit = ((x0 - 0.01, x1 + 0.01), (y0, y1))
+    ends = [v[0] for p in plan_passes(grown, "flat", 0.02, limit=limit, inset=inset) if p[0][0] == "a"
+            for v in p[1:]]
+    assert min(ends) == pytest.approx(x0 - 0.01) and max(ends) == pytest.approx(x1 + 0.01)
+    for bad in ((-0.01, 0.0), (0.0, np.nan), (0.1, 0.1)):
+        with pytest.raises(ValueError, match="inset"):
+            plan_passes(grown, "paper", 0.02, inset=bad)
+    with pytest.raises(ValueError, match="feed_rate"):
+        plan_passes(grown, "flat", 0.0)

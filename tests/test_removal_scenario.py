@@ -61,3 +61,32 @@ def test_panel_map_that_misses_the_path_refused():
         Scenario(removal=Removal(coating_k_p=[1e-9])).validate()
     with pytest.raises(ValueError, match=r"removal\.coating\.paint\.thickness"):
         Scenario(removal=Removal(coating_left=[-0.001, 0.0025])).validate()
+
+
+def test_demonstrations_past_the_panel_edges():
+    """surface_model.edge_margin / keep_pressure: the raster may run past the edges by at most the disc's radius,
+    with the pressure kept; the surface path may then start past the edge; the map reaches as far."""
+    import numpy as np
+
+    from geodmp_drake.scenario import SurfaceEncoding, SurfacePath
+
+    base = Scenario(demonstration="synthetic_surface", tool="disc", workpiece="panel",
+                    workpiece_position=[0.55, 0.0, -0.10], surface_path=SurfacePath(start=[0.43, -0.09], goal=[0.67, -0.09]),
+                    removal=Removal(enabled=True, resolution=0.002))
+    past = dc.replace(base, surface_model=SurfaceEncoding(edge_margin=[-0.02, -0.02], keep_pressure=True))
+    past.validate()
+    sink = removal_sink(past)
+    assert sink.map.shape[0] > removal_sink(dc.replace(base, surface_path=SurfacePath([0.5, 0.0], [0.6, 0.0]))).map.shape[0]
+    assert sink.on_part.sum() == 100 * 75
+    with pytest.raises(ValueError, match=r"surface_path\.start.*past its edges"):
+        dc.replace(past, surface_path=SurfacePath(start=[0.42, -0.09], goal=[0.6, 0.0])).validate()
+    with pytest.raises(ValueError, match=r"surface_path\.start: expected a point on the panel"):
+        base.validate()  # the raster inside the edges: the path must stay on the panel
+    for enc, field in ((SurfaceEncoding(edge_margin=[-0.02, -0.02]), "surface_model.edge_margin"),
+                       (SurfaceEncoding(edge_margin=[-0.04, 0.0], keep_pressure=True), "surface_model.edge_margin"),
+                       (SurfaceEncoding(edge_margin=[0.01]), "surface_model.edge_margin"),
+                       (SurfaceEncoding(edge_margin=[np.nan, 0.0]), "surface_model.edge_margin")):
+        with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+            dc.replace(past, surface_model=enc).validate()
+    with pytest.raises(ValueError, match=r"surface_model\.keep_pressure"):
+        dc.replace(past, tool="pen").validate()

@@ -52,40 +52,81 @@ PUTTY_WORN = 2e-4     # m: putty that lost more than this counts as worn
 PAINT_LEFT = 1e-6     # m: paint thinner than this counts as removed
 
 
-def plan_passes(model, plan: str, feed_rate: float, quick: bool = False) -> list:
-    """``(name, start xy, goal xy)`` of the passes of ``plan``: ``paper`` = a1-a7 along x, b1-b6 along y,
-    :data:`MARGIN` inside the demonstrated area; ``area`` = the same two sets over the whole demonstrated area
-    (margin 0), as many passes as keep the paper plan's spacing across it (rounded to whole passes); ``flat`` = the
-    same two sets running the area's full length, each at the spacing nearest the paper plan's where the disc's
-    overlapping doses sum flat (:func:`geodmp_drake.coating_plan.flattest_spacing`), as many as fit across the area,
-    centred in it.  ``quick``: the first pass of each set."""
+def plan_passes(model, plan: str, feed_rate: float, quick: bool = False, *, limit=None, inset=(0.0, 0.0)) -> list:
+    """``(name, start xy, goal xy)`` of the passes of ``plan`` over the demonstrated area (``model.bounds``, within
+    ``limit`` ``((x0, x1), (y0, y1))`` [m] if given): ``paper`` = a1-a7 along x, b1-b6 along y, :data:`MARGIN` inside
+    the paper's area (the demonstrated area ``inset`` ``(x, y)`` [m] inside its edges: where the paper's raster ran
+    when the demonstrations ran past it, :func:`paper_inset`); ``area`` = the same two sets over the whole
+    demonstrated area (margin 0), as many passes as keep the paper plan's spacing across it (rounded to whole
+    passes); ``flat`` = the same two sets running the area's full length, each at the spacing nearest the paper
+    plan's where the disc's overlapping doses sum flat (:func:`geodmp_drake.coating_plan.flattest_spacing`), as many
+    as fit across the area, centred in it.  ``feed_rate`` is checked only.  ``quick``: the first pass of each
+    set."""
     from ..coating_plan import flattest_spacing
 
     if plan not in PLANS:
         raise ValueError(f"plan: expected one of {PLANS}, got {plan!r}")
+    if not (np.isfinite(feed_rate) and feed_rate > 0.0):
+        raise ValueError(f"feed_rate: expected a finite speed > 0 m/s, got {feed_rate!r}")
+    inset = np.asarray(inset, dtype=float)
+    if inset.shape != (2,) or not np.all(np.isfinite(inset)) or np.any(inset < 0.0):
+        raise ValueError(f"inset: expected 2 finite distances >= 0 m (x, y), got {inset.tolist()}")
     (x0, x1), (y0, y1) = model.bounds
+    if limit is not None:
+        (lx0, lx1), (ly0, ly1) = limit
+        x0, x1, y0, y1 = max(x0, lx0), min(x1, lx1), max(y0, ly0), min(y1, ly1)
     out = []
     for key, direction, n in PASSES:
-        span = (y1 - y0) if direction == "x" else (x1 - x0)  # the passes along x are spaced in y
-        spacing = (span - 2.0 * MARGIN) / (n - 1)  # the paper plan's
-        if plan == "flat":
+        # the passes along x run over [x0, x1] and are spaced in y, those along y the other way round
+        along, across, ins = ((x0, x1), (y0, y1), inset[1]) if direction == "x" else ((y0, y1), (x0, x1), inset[0])
+        span = across[1] - across[0]
+        spacing = (span - 2.0 * (ins + MARGIN)) / (n - 1)  # the paper plan's
+        if spacing <= 0.0:
+            raise ValueError(f"inset: expected less than half the demonstrated area less {MARGIN} m, got {ins}")
+        if plan == "paper":
+            c0 = across[0] + ins + MARGIN
+            along = (along[0] + inset[0] + MARGIN, along[1] - inset[0] - MARGIN) if direction == "x" else \
+                (along[0] + inset[1] + MARGIN, along[1] - inset[1] - MARGIN)
+        elif plan == "area":
+            n = int(round(span / spacing)) + 1
+            spacing, c0 = span / (n - 1), across[0]
+        else:
             spacing = flattest_spacing(DISC_RADIUS, spacing)
             n = int(np.floor(span / spacing + 1e-9)) + 1
-            lo = (y0 if direction == "x" else x0) + 0.5 * (span - (n - 1) * spacing)
-            along = (x0, x1) if direction == "x" else (y0, y1)
-            for k in ((0,) if quick else range(n)):
-                c, (s0, s1) = lo + k * spacing, (along if k % 2 == 0 else along[::-1])
-                a, b = ([s0, c], [s1, c]) if direction == "x" else ([c, s0], [c, s1])
-                out.append((f"{key}{k + 1}", a, b))
-            continue
-        margin = MARGIN
-        if plan == "area":
-            n, margin = int(round(span / spacing)) + 1, 0.0
-        paths = model.coverage_paths(n, direction, margin=margin, feed_rate=feed_rate)
+            c0 = across[0] + 0.5 * (span - (n - 1) * spacing)
         for k in ((0,) if quick else range(n)):
-            p = paths[k].position
-            out.append((f"{key}{k + 1}", p[0, :2].tolist(), p[-1, :2].tolist()))
+            c, (s0, s1) = c0 + k * spacing, (along if k % 2 == 0 else along[::-1])
+            a, b = ([s0, c], [s1, c]) if direction == "x" else ([c, s0], [c, s1])
+            out.append((f"{key}{k + 1}", a, b))
     return out
+
+
+def paper_inset(encoding) -> tuple:
+    """How far ``(x, y)`` [m] inside the demonstrated area the paper's raster ran (at the default
+    :data:`geodmp_drake.synthetic.RASTER_MARGINS` from the panel's edges) for a scenario's ``surface_model``
+    (:class:`geodmp_drake.scenario.SurfaceEncoding`): 0 where the demonstrations kept those margins or more."""
+    from ..synthetic import RASTER_MARGINS
+
+    return tuple(max(0.0, float(d) - float(m)) for d, m in zip(RASTER_MARGINS, encoding.edge_margin))
+
+
+def part_limit(scenario) -> tuple:
+    """``((x0, x1), (y0, y1))`` [m]: the scenario's panel, grown by how far its demonstrations ran past the edges
+    (where a pass may start and end)."""
+    panel = scenario.surface_panel
+    past = max(0.0, -min(scenario.surface_model.edge_margin))
+    o = panel.origin
+    hx, hy = 0.5 * panel.size_x + past, 0.5 * panel.size_y + past
+    return (o[0] - hx, o[0] + hx), (o[1] - hy, o[1] + hy)
+
+
+def pressed_mean_force(logs) -> float:
+    """The mean measured normal force [N] of a run while the disc is pressed: the steps where the desired force is
+    above half its largest (the force eased at the edges counts; the approach and lift-off do not)."""
+    desired, measured = logs["desired_force"][:, 0], logs["measured_force"][:, 0]
+    if not (len(desired) and np.all(np.isfinite(desired)) and desired.max() > 0.0):
+        raise ValueError("desired_force: expected a finite log with a force > 0 N somewhere, got none")
+    return float(np.mean(measured[desired > 0.5 * desired.max()]))
 
 
 def footprint_mask(X, Y, path_xy, radius: float) -> np.ndarray:
@@ -172,7 +213,8 @@ def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat") -> d
     load_start = os.getloadavg()[0]
     base = load_scenario(SCENARIO)
     _, model = surface_from_scenario(base)
-    passes = plan_passes(model, plan, base.feed_rate, quick)
+    passes = plan_passes(model, plan, base.feed_rate, quick, limit=part_limit(base),
+                         inset=paper_inset(base.surface_model))
     demos = {name: demonstration_from_scenario(dc.replace(base, surface_path=SurfacePath(start=s, goal=g)), model)
              for name, s, g in passes}
     f_mean = float(np.mean(np.concatenate([d.force for d in demos.values()])))
@@ -207,8 +249,7 @@ def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat") -> d
                 footprint |= footprint_mask(X, Y, gd.rollout.position[:, :2], DISC_RADIUS) & sink.on_part
                 per_pass.append({"pass": name, "path_completed": m["path_completed"],
                                  "force_rms_error_pct": m["force_rms_error_pct"],
-                                 "mean_force_N": float(np.mean(res.logs["measured_force"][:, 0][
-                                     res.logs["desired_force"][:, 0] > 0.5 * f_mean])),
+                                 "mean_force_N": pressed_mean_force(res.logs),
                                  "real_time_factor": m["real_time_factor"], "lost_dose": sink.map.lost,
                                  "dwell_trimmed_s": float(sum(st[2] for st in simulated)
                                                           - sum(st[2] for st in ground))})
