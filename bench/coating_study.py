@@ -35,18 +35,19 @@ def plan_k_p(scenario, margin: float = 1.25) -> dict:
     2R with ``F omega (2R/3) / (2R v_f)`` on average; the passes spaced s apart cover each point ``2R / s`` times
     (a1-a7 and b1-b6 each), so ``k_p = margin t / (coverage F omega / (3 v_f))`` (F the left half's demonstrated
     force, v_f the scenario's feed, the spacing that of the passes' planned start points)."""
-    from geodmp_drake.experiments.surface import MARGIN, PASSES
+    from geodmp_drake.experiments.surface import PASSES, paper_inset, part_limit, plan_passes
     from geodmp_drake.removal import rpm_to_rad_s
     from geodmp_drake.removal_sinks import DISC_RADIUS
     from geodmp_drake.runner import surface_from_scenario
     from geodmp_drake.synthetic import FreeformPanel
 
     _, model = surface_from_scenario(scenario)
+    lines = plan_passes(model, "paper", scenario.feed_rate, limit=part_limit(scenario),
+                        inset=paper_inset(scenario.surface_model))
     cov = {}
-    for key, direction, n in PASSES:
-        paths = model.coverage_paths(n, direction, margin=MARGIN, feed_rate=scenario.feed_rate)
+    for key, direction, _ in PASSES:
         axis = 1 if direction == "x" else 0  # the passes along x are spaced in y
-        starts = np.sort([p.position[0, axis] for p in paths])
+        starts = np.sort([a[axis] for name, a, _ in lines if name[0] == key])
         cov[key] = 2.0 * DISC_RADIUS / float(np.mean(np.diff(starts)))
     force = FreeformPanel().force_left
     omega = rpm_to_rad_s(scenario.removal.spindle_speed)
@@ -68,7 +69,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from geodmp_drake.coating_contact import trim_dwell
     from geodmp_drake.experiments.surface import MIN_FEED, SCENARIO, coating_metrics, footprint_mask, load_tool_steps
-    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, DISC_RADIUS, panel_coating_sink
+    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, DISC_RADIUS, removal_sink
     from geodmp_drake.scenario import load_scenario
 
     base = load_scenario(SCENARIO)
@@ -80,7 +81,7 @@ def main(argv=None) -> int:
     def run(mode, steps, names, ref, K, k_paint, passes, dwell):
         keep = {i for i, n in enumerate(names) if passes == "all" or n.startswith("a")}
         r = dc.replace(r0, coating_stiffness=K, coating_k_p=[k_paint, k_paint * r0.coating_k_p[1] / r0.coating_k_p[0]])
-        sink = panel_coating_sink(r, o)
+        sink = removal_sink(dc.replace(base, removal=r))  # the experiment's map
         dmap = sink.map
         X, Y = dmap.centres()
         left = X < o[0]

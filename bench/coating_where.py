@@ -63,7 +63,7 @@ def analyse(run: Path, mode: str) -> dict:
 
     from geodmp_drake.coating_contact import trim_dwell
     from geodmp_drake.experiments.surface import MIN_FEED, SCENARIO, load_tool_steps
-    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, DISC_RADIUS, panel_coating_sink
+    from geodmp_drake.removal_sinks import DISC_FACE_OFFSET, DISC_RADIUS, panel_coating_sink, removal_sink
     from geodmp_drake.scenario import load_scenario
 
     base = load_scenario(SCENARIO)
@@ -71,7 +71,9 @@ def analyse(run: Path, mode: str) -> dict:
     o = np.add(base.workpiece_position, base.workpiece_error)
     z = np.load(run / f"dose_{mode}.npz")
     meta = json.loads((run / "metrics.json").read_text())
-    sink = panel_coating_sink(r0, o)
+    sink = removal_sink(base)  # this version's map (reaching as far past the panel as the demonstrations ran)
+    if z["dose"].shape != sink.map.shape:  # a run whose demonstrations stayed on the panel: a disc radius beyond
+        sink = panel_coating_sink(r0, o)
     dose, fp = z["dose"], z["footprint"]
     if dose.shape != sink.map.shape:  # a run before the map reached beyond the panel: its cells are the panel's
         i, j = np.nonzero(sink.on_part)
@@ -106,8 +108,11 @@ def analyse(run: Path, mode: str) -> dict:
     from geodmp_drake.experiments.surface import plan_passes
     from geodmp_drake.runner import surface_from_scenario
 
-    _, model = surface_from_scenario(base)
-    lines = np.array([[s, g] for _, s, g in plan_passes(model, meta.get("plan", "paper"), base.feed_rate)])
+    if "pass_lines" in meta:  # the run's own pass lines
+        lines = np.array(list(meta["pass_lines"].values()))
+    else:
+        _, model = surface_from_scenario(base)
+        lines = np.array([[s, g] for _, s, g in plan_passes(model, meta.get("plan", "paper"), base.feed_rate)])
     regions = {}
     lo, hi = lines.reshape(-1, 2).min(axis=0), lines.reshape(-1, 2).max(axis=0)
     hull = (X >= lo[0]) & (X <= hi[0]) & (Y >= lo[1]) & (Y <= hi[1])

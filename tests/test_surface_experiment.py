@@ -42,3 +42,8 @@ def test_quick_flat_plan_grinds_only_while_moving_and_only_the_panel(tmp_path):
     assert (tmp_path / "report.html").stat().st_size > 1000
     with pytest.raises(ValueError, match="plan"):
         run_surface_experiment(tmp_path, quick=True, plan="dense")
+    with pytest.raises(ValueError, match="jobs"):
+        run_surface_experiment(tmp_path, quick=True, jobs=0)
+    with pytest.raises(ValueError, match="mode"):
+        from geodmp_drake.experiments.surface_modes import grind_mode
+        grind_mode(tmp_path, "pressure", "flat", True)

@@ -15,6 +15,9 @@ def add_parsers(subparsers) -> None:
     e.add_argument("--plan", choices=("flat", "area", "paper"), default="flat",
                    help="surface: the passes over the demonstrated area at spacings whose doses sum flat (default), "
                         "at the paper's spacing, or the paper's a1-a7, b1-b6 25 mm inside it")
+    e.add_argument("--jobs", type=int, default=2,
+                   help="surface: how many forces (learned, constant) are ground side by side, one process each "
+                        "(default 2; 1: one after the other)")
 
 
 def run(args) -> int:
@@ -43,7 +46,7 @@ def run(args) -> int:
 def _surface(args) -> int:
     from .surface import run_surface_experiment
 
-    m = run_surface_experiment(args.out, quick=args.quick, plan=args.plan)
+    m = run_surface_experiment(args.out, quick=args.quick, plan=args.plan, jobs=args.jobs)
     for mode, r in m["modes"].items():
         print(f"{mode:<9} paint removed {r['paint_removed_pct']:.1f} % (left {r['paint_removed_pct_left']:.1f}, right "
               f"{r['paint_removed_pct_right']:.1f}); putty worn {r['putty_worn_pct']:.1f} % (left "

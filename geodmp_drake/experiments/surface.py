@@ -29,7 +29,6 @@ coating parameters without simulating again, ``bench/coating_study.py``).
 from __future__ import annotations
 
 import base64
-import dataclasses as dc
 import json
 import os
 import time
@@ -38,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["run_surface_experiment", "SCENARIO", "footprint_mask", "coating_metrics", "save_tool_steps",
+           "plan_passes", "paper_inset", "part_limit", "pressed_mean_force",
            "load_tool_steps"]
 
 SCENARIO = Path(__file__).resolve().parents[2] / "diagrams" / "experiment_surface.yaml"
@@ -192,77 +192,34 @@ def coating_metrics(removal, dose, X, footprint, centre_x: float) -> dict:
     return out
 
 
-def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat") -> dict:
-    from tqdm import tqdm
-
-    from ..diagram import build_grinding_diagram
-    from ..grinding_metrics import grinding_metrics
-    from ..runner import demonstration_from_scenario, surface_from_scenario
-    from ..scenario import SurfacePath, load_scenario
-    from ..simulation import simulate
-    from ..skill import GrindingSkill
-    from ..demonstration import Demonstration
-    from ..coating_contact import trim_dwell
-    from ..removal_sinks import DISC_FACE_OFFSET
+def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat", jobs: int = 2) -> dict:
+    """Run the experiment into ``out`` (see the module docstring); ``jobs``: how many of the forces (learned,
+    constant) are ground side by side, each in its own process (1: one after the other in this one)."""
+    from .surface_modes import grind_mode, setup
 
     if plan not in PLANS:
         raise ValueError(f"plan: expected one of {PLANS}, got {plan!r}")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs: expected an integer >= 1, got {jobs!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     load_start = os.getloadavg()[0]
-    base = load_scenario(SCENARIO)
-    _, model = surface_from_scenario(base)
-    passes = plan_passes(model, plan, base.feed_rate, quick, limit=part_limit(base),
-                         inset=paper_inset(base.surface_model))
-    demos = {name: demonstration_from_scenario(dc.replace(base, surface_path=SurfacePath(start=s, goal=g)), model)
-             for name, s, g in passes}
-    f_mean = float(np.mean(np.concatenate([d.force for d in demos.values()])))
+    base, _, passes, _, f_mean = setup(plan, quick)
     modes = ("learned",) if quick else ("learned", "constant")
-    results = {}
-    with tqdm(total=len(modes) * len(passes), desc="coating experiment", unit="pass") as bar:
-        for mode in modes:
-            total = footprint = X = Y = None
-            per_pass, steps = [], []
-            for name, s, g in passes:
-                sc = dc.replace(base, surface_path=SurfacePath(start=s, goal=g))
-                d = demos[name]
-                if mode == "constant":
-                    d = Demonstration(d.t, d.position, d.quaternion, np.full(len(d.t), f_mean))
-                skill = GrindingSkill(sc.n_basis, length_scale=sc.length_scale).fit(d)
-                gd = build_grinding_diagram(sc, skill)
-                sink = gd.systems["material_removal"].sink
-                if total is None:
-                    total = np.zeros_like(sink.map.dose)
-                    footprint = np.zeros(total.shape, dtype=bool)
-                    X, Y = sink.map.centres()
-                sink.start_from(total)  # the coating the earlier passes left
-                res = simulate(gd)
-                m = grinding_metrics(res, gd)
-                simulated = list(sink.inputs)
-                ground = trim_dwell(simulated, DISC_FACE_OFFSET, MIN_FEED)  # set down moving, lifted at the stop
-                sink.reset()  # back to the coating the earlier passes left, then only the steps ground
-                for step in ground:
-                    sink.add_tool(*step)
-                total = sink.map.dose.copy()
-                steps.extend((len(per_pass), *step) for step in simulated)
-                footprint |= footprint_mask(X, Y, gd.rollout.position[:, :2], DISC_RADIUS) & sink.on_part
-                per_pass.append({"pass": name, "path_completed": m["path_completed"],
-                                 "force_rms_error_pct": m["force_rms_error_pct"],
-                                 "mean_force_N": pressed_mean_force(res.logs),
-                                 "real_time_factor": m["real_time_factor"], "lost_dose": sink.map.lost,
-                                 "dwell_trimmed_s": float(sum(st[2] for st in simulated)
-                                                          - sum(st[2] for st in ground))})
-                bar.update(1)
-            cx = float(base.workpiece_position[0])
-            results[mode] = {**coating_metrics(base.removal, total, X, footprint, cx), "passes": per_pass,
-                             "footprint_cells": int(footprint.sum())}
-            np.savez_compressed(out / f"dose_{mode}.npz", dose=total, footprint=footprint, x=X, y=Y,
-                                on_part=sink.on_part)
-            save_tool_steps(out / f"tool_{mode}.npz", steps, [p["pass"] for p in per_pass])
-            _plot(base.removal, total, X, Y, footprint, cx, out / f"coating_{mode}.png", mode, sink.on_part)
+    if jobs > 1 and len(modes) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+        from multiprocessing import get_context
+
+        with ProcessPoolExecutor(max_workers=min(jobs, len(modes)), mp_context=get_context("spawn")) as ex:
+            futures = {m: ex.submit(grind_mode, str(out), m, plan, quick, k) for k, m in enumerate(modes)}
+            results = {m: f.result() for m, f in futures.items()}
+    else:
+        results = {m: grind_mode(out, m, plan, quick, k) for k, m in enumerate(modes)}
     metrics = {"modes": results, "constant_force_N": f_mean, "plan": plan, "passes": [p[0] for p in passes],
                "pass_lines": {name: [s, g] for name, s, g in passes}, "min_feed_m_s": MIN_FEED,
+               "edge_margin_m": list(base.surface_model.edge_margin),
+               "keep_pressure": base.surface_model.keep_pressure, "jobs": min(jobs, len(modes)),
                "coating": {"layers": base.removal.coating_layers, "left_m": base.removal.coating_left,
                            "right_m": base.removal.coating_right, "k_p": base.removal.coating_k_p},
                "spindle_speed_rpm": base.removal.spindle_speed, "total_wall_s": time.perf_counter() - started,
@@ -273,32 +230,6 @@ def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat") -> d
     _report(metrics, out)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
     return metrics
-
-
-def _plot(removal, dose, X, Y, footprint, cx, path, mode, on_part) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    stack = removal.coating_stack(X < cx)
-    rem, lost = stack.remaining(dose), stack.removed(dose)
-    top, second = removal.coating_layers[:2]
-    rem = {k: np.where(on_part, v, np.nan) for k, v in rem.items()}  # beyond the panel: no coating
-    lost = {k: np.where(on_part, v, np.nan) for k, v in lost.items()}
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    ext = [1e3 * X.min(), 1e3 * X.max(), 1e3 * Y.min(), 1e3 * Y.max()]
-    for a, img, title, cmap in ((ax[0], rem[top], f"{top} left [mm]", "Greys"),
-                                (ax[1], lost[second], f"{second} lost [mm]", "magma")):
-        h = a.imshow(1e3 * img.T, origin="lower", extent=ext, cmap=cmap, aspect="equal")
-        a.contour(1e3 * X, 1e3 * Y, footprint.astype(float), levels=[0.5], colors="tab:cyan", linewidths=1)
-        a.axvline(1e3 * cx, color="tab:red", ls=":", lw=1)
-        a.set_title(f"{mode} force: {title}")
-        a.set_xlabel("x [mm]")
-        fig.colorbar(h, ax=a, shrink=0.8)
-    ax[0].set_ylabel("y [mm]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def _report(metrics: dict, out: Path) -> None:
