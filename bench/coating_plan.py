@@ -6,11 +6,14 @@
 Each pass is replayed through the experiment's :class:`geodmp_drake.coating_contact.CoatingSink` as if tracked
 ideally: the disc's face centre on the panel along the pass's straight line, its axis along the surface normal, fed
 at the scenario's feed with 0.6 s raised-cosine ramps at both ends (the demonstrations' own), pressed with the panel's
-force field (:meth:`geodmp_drake.synthetic.FreeformPanel.force`: 20 N on the left, 12 N on the right) or a constant
-force, set down moving and lifted at the stop (no standing steps).  ``--check DIR``: the same plan's simulated run
+force field (:meth:`geodmp_drake.synthetic.FreeformPanel.force`: 20 N on the left, 12 N on the right; where the
+scenario's demonstrations keep the pressure, eased to the disc's share on the panel, and beyond the panel's edge the
+disc flat on it, :mod:`geodmp_drake.synthetic_overhang`) or the experiment's constant force (the demonstrated
+field's mean along the plan's passes), set down moving and lifted at the stop (no standing steps).  ``--check DIR``: the same plan's simulated run
 (an output of ``geodmp-drake experiment surface``) beside it, to see how far the ideal tracking is from the
 simulated one.  Rows: the experiment's plans (:func:`geodmp_drake.experiments.surface.plan_passes`: ``paper``,
-``area``, ``flat``).
+``area``, ``flat``) and, where the demonstrations keep the pressure, ``flat`` with the force not eased where the
+disc overhangs (the operator pressing as hard there).
 Prints paint removed / putty worn (the experiment's metrics), writes ``coating_plan.json``.
 """
 from __future__ import annotations
@@ -82,9 +85,11 @@ def main(argv=None) -> int:
     base = load_scenario(SCENARIO)
     o = np.add(base.workpiece_position, base.workpiece_error)
     _, model = surface_from_scenario(base)
-    f_const = 16.0
+    from geodmp_drake.experiments.surface_modes import setup
+
     plans = {p: plan_passes(model, p, base.feed_rate, limit=part_limit(base), inset=paper_inset(base.surface_model))
              for p in ("paper", "area", "flat")}
+    f_const = {p: setup(p, False)[4] for p in plans}  # the experiment's constant force: the field's mean
     past = max(0.0, -min(base.surface_model.edge_margin))
     reach = DISC_RADIUS + (past + OVERHANG_SLACK if past > 0.0 else 0.0)
     keep = base.surface_model.keep_pressure
@@ -93,18 +98,23 @@ def main(argv=None) -> int:
         m = json.loads((Path(d) / "metrics.json").read_text())
         simulated[m.get("plan", "paper")] = m
     rows = []
-    for name, lines in plans.items():
+    variants = [(name, name, lines, keep) for name, lines in plans.items()]
+    if keep:  # the same flat plan with the operator pressing as hard where the disc overhangs
+        variants.append(("flat, force not eased", "flat", plans["flat"], False))
+    for name, plan, lines, eased in variants:
         na = sum(1 for n, _, _ in lines if n[0] == "a")
         ya = sorted(l[1][1] for l in lines if l[0][0] == "a")
         xb = sorted(l[1][0] for l in lines if l[0][0] == "b")
-        for mode, force in (("learned", None), ("constant", f_const)):
-            m = ideal_run(lines, base.removal, o, base.feed_rate, force, reach=reach, keep_pressure=keep)
-            row = {"plan": name, "force": mode, "tracking": "ideal", "passes": f"{na} a + {len(lines) - na} b",
+        for mode, force in (("learned", None), ("constant", f_const[plan])):
+            if mode == "constant" and not eased:
+                continue  # as the constant row of the plan itself
+            m = ideal_run(lines, base.removal, o, base.feed_rate, force, reach=reach, keep_pressure=eased)
+            row = {"plan": name, "force": mode if force is None else f"constant {force:.1f} N", "tracking": "ideal", "passes": f"{na} a + {len(lines) - na} b",
                    "spacing_a_mm": 1e3 * float(np.mean(np.diff(ya))), "spacing_b_mm": 1e3 * float(np.mean(np.diff(xb))),
                    "lines": lines, **m}
             rows.append(row)
             print(f"{name} {mode} ideal: paint {m['paint_removed_pct']:.1f} % putty {m['putty_worn_pct']:.2f} %", flush=True)
-            if name in simulated and mode in simulated[name]["modes"]:
+            if name in simulated and mode in simulated[name]["modes"] and simulated[name].get("keep_pressure") == eased:
                 s = simulated[name]["modes"][mode]
                 rows.append({**{k: row[k] for k in ("plan", "force", "passes", "spacing_a_mm", "spacing_b_mm")},
                              "tracking": "simulated", **{k: v for k, v in s.items() if not isinstance(v, list)}})
@@ -115,6 +125,7 @@ def main(argv=None) -> int:
                        ("putty_worn_pct", "putty worn %", ".2f"), ("putty_worn_pct_left", "left", ".2f"),
                        ("putty_worn_pct_right", "right", ".2f")]))
     write_json(Path(args.out) / "coating_plan.json", {"rows": rows, "constant_force_N": f_const,
+                                                      "edge_margin_m": base.surface_model.edge_margin,
                                                       "environment": environment()})
     return 0
 

@@ -18,6 +18,8 @@ def add_parsers(subparsers) -> None:
     e.add_argument("--jobs", type=int, default=2,
                    help="surface: how many forces (learned, constant) are ground side by side, one process each "
                         "(default 2; 1: one after the other)")
+    e.add_argument("--seed", type=int, default=None,
+                   help="surface: the demonstrations' seed (default the scenario's demo_seed)")
 
 
 def run(args) -> int:
@@ -46,7 +48,7 @@ def run(args) -> int:
 def _surface(args) -> int:
     from .surface import run_surface_experiment
 
-    m = run_surface_experiment(args.out, quick=args.quick, plan=args.plan, jobs=args.jobs)
+    m = run_surface_experiment(args.out, quick=args.quick, plan=args.plan, jobs=args.jobs, seed=args.seed)
     for mode, r in m["modes"].items():
         print(f"{mode:<9} paint removed {r['paint_removed_pct']:.1f} % (left {r['paint_removed_pct_left']:.1f}, right "
               f"{r['paint_removed_pct_right']:.1f}); putty worn {r['putty_worn_pct']:.1f} % (left "

@@ -1,23 +1,27 @@
 """The coating experiment (paper section IV.B, Fig. 14), judged by the coating left on the panel.
 
-    geodmp-drake experiment surface --out DIR [--plan flat|area|paper] [--quick]
+    geodmp-drake experiment surface --out DIR [--plan flat|area|paper] [--quick] [--jobs 2] [--seed N]
 
 The free-form panel carries 2.5 mm of putty under paint, 2 mm thick on the left half and 1 mm on the right
-(``removal.coating_*`` of the scenario, ``diagrams/experiment_surface.yaml``).  The surface, its force field and the
-fine passes a1-a7 (along x) and b1-b6 (along y) come from the encoded demonstrations in one of three plans
-(:func:`plan_passes`): ``paper``, the paper's a1-a7 / b1-b6 25 mm inside the demonstrated area (as
+(``removal.coating_*`` of the scenario, ``diagrams/experiment_surface.yaml``).  The operator's demonstrations run
+20 mm past the panel's edges (``surface_model.edge_margin``), the disc held flat on the panel and the force eased
+to the share of its face on the panel, keeping the pressure (``keep_pressure``,
+:mod:`geodmp_drake.synthetic_overhang`).  The surface, its force field and the fine passes a1-a7 (along x) and
+b1-b6 (along y) come from the encoded demonstrations in one of three plans (:func:`plan_passes`): ``paper``, the
+paper's a1-a7 / b1-b6 25 mm inside the area where the paper's raster ran (:func:`paper_inset`; as
 ``diagrams/surface_coverage.py``: the disc's rim stays on the panel); ``area``, the same family at the paper plan's
-spacing over the whole demonstrated area (the operator's own passes ran there); ``flat`` (the default), the same
-family over that area at the spacings nearest the paper's where the disc's overlapping doses sum flat.  The outer
-passes of ``area`` and ``flat`` let the disc overhang the panel's edge, as a sander runs off an edge to grind up to
-it (the map reaches a disc radius beyond the panel; nothing there carries pressure).  Every pass is set down on the
+spacing over the whole demonstrated area; ``flat`` (the default), the same family over that area at the spacings
+nearest the paper's where the disc's overlapping doses sum flat.  The outer passes of ``area`` and ``flat`` let the
+disc overhang the panel's edge, as a sander runs off an edge to grind up to it (the map reaches beyond the panel as
+far as the demonstrations ran plus a disc radius; nothing there carries pressure).  Every pass is set down on the
 move and lifted off where it stops at its end (:func:`geodmp_drake.coating_contact.trim_dwell`: the steps where the
 disc stands pressed and spinning at a pass's ends are not ground).  Every pass is learnt and ground as its own run on
 the coating the passes before it left: the disc's pressure over its face follows the coating that remains
 (:mod:`geodmp_drake.coating_contact`, an elastic foundation normalised to the simulated contact's force), so a
 cleaned strip carries no pressure while paint stands beside it; the simulated contact itself runs on the bare panel
 (the coating's millimetres are not in its geometry).  Then the same passes once more at one constant force, the
-learned field's mean along the passes, with the same k_p.
+learned field's mean along the passes, with the same k_p.  The two forces are ground side by side in two processes
+(``jobs``; :mod:`geodmp_drake.experiments.surface_modes`).
 
 ``paint_removed_pct``: the share of the passes' planned footprint (the disc's width along each pass; its cells on the
 panel, where there is coating) where no paint remains; ``putty_worn_pct``: the share where the putty lost more than
@@ -192,9 +196,11 @@ def coating_metrics(removal, dose, X, footprint, centre_x: float) -> dict:
     return out
 
 
-def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat", jobs: int = 2) -> dict:
+def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat", jobs: int = 2,
+                           seed: int | None = None) -> dict:
     """Run the experiment into ``out`` (see the module docstring); ``jobs``: how many of the forces (learned,
-    constant) are ground side by side, each in its own process (1: one after the other in this one)."""
+    constant) are ground side by side, each in its own process (1: one after the other in this one); ``seed``: the
+    demonstrations' seed (default the scenario's ``demo_seed``)."""
     from .surface_modes import grind_mode, setup
 
     if plan not in PLANS:
@@ -205,21 +211,22 @@ def run_surface_experiment(out, *, quick: bool = False, plan: str = "flat", jobs
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     load_start = os.getloadavg()[0]
-    base, _, passes, _, f_mean = setup(plan, quick)
+    base, _, passes, _, f_mean = setup(plan, quick, seed)
     modes = ("learned",) if quick else ("learned", "constant")
     if jobs > 1 and len(modes) > 1:
         from concurrent.futures import ProcessPoolExecutor
         from multiprocessing import get_context
 
         with ProcessPoolExecutor(max_workers=min(jobs, len(modes)), mp_context=get_context("spawn")) as ex:
-            futures = {m: ex.submit(grind_mode, str(out), m, plan, quick, k) for k, m in enumerate(modes)}
+            futures = {m: ex.submit(grind_mode, str(out), m, plan, quick, k, seed) for k, m in enumerate(modes)}
             results = {m: f.result() for m, f in futures.items()}
     else:
-        results = {m: grind_mode(out, m, plan, quick, k) for k, m in enumerate(modes)}
+        results = {m: grind_mode(out, m, plan, quick, k, seed) for k, m in enumerate(modes)}
     metrics = {"modes": results, "constant_force_N": f_mean, "plan": plan, "passes": [p[0] for p in passes],
                "pass_lines": {name: [s, g] for name, s, g in passes}, "min_feed_m_s": MIN_FEED,
                "edge_margin_m": list(base.surface_model.edge_margin),
                "keep_pressure": base.surface_model.keep_pressure, "jobs": min(jobs, len(modes)),
+               "demo_seed": base.demo_seed,
                "coating": {"layers": base.removal.coating_layers, "left_m": base.removal.coating_left,
                            "right_m": base.removal.coating_right, "k_p": base.removal.coating_k_p},
                "spindle_speed_rpm": base.removal.spindle_speed, "total_wall_s": time.perf_counter() - started,

@@ -16,14 +16,19 @@ from .surface import (DISC_RADIUS, MIN_FEED, SCENARIO, coating_metrics, footprin
 __all__ = ["setup", "grind_mode"]
 
 
-def setup(plan: str, quick: bool) -> tuple:
+def setup(plan: str, quick: bool, seed: int | None = None) -> tuple:
     """``(scenario, surface model, passes, {pass: demonstration}, constant force [N])`` of the experiment: the
     passes of ``plan`` (:func:`plan_passes`), each pass's demonstration on the encoded surface, and the learned
-    field's mean along them (the constant-force comparison's force)."""
+    field's mean along them (the constant-force comparison's force).  ``seed``: the demonstrations' seed instead of
+    the scenario's ``demo_seed``."""
     from ..runner import demonstration_from_scenario, surface_from_scenario
     from ..scenario import SurfacePath, load_scenario
 
     base = load_scenario(SCENARIO)
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
+        base = dc.replace(base, demo_seed=seed)
     _, model = surface_from_scenario(base)
     passes = plan_passes(model, plan, base.feed_rate, quick, limit=part_limit(base),
                          inset=paper_inset(base.surface_model))
@@ -33,10 +38,11 @@ def setup(plan: str, quick: bool) -> tuple:
     return base, model, passes, demos, f_mean
 
 
-def grind_mode(out, mode: str, plan: str, quick: bool, position: int = 0) -> dict:
+def grind_mode(out, mode: str, plan: str, quick: bool, position: int = 0, seed: int | None = None) -> dict:
     """Grind every pass of ``plan`` with the ``learned`` force field or at the ``constant`` force; the metrics of
     the final map (:func:`coating_metrics`) with ``passes`` (per pass: path completed, force error, mean force,
-    real-time factor, dwell trimmed) and ``footprint_cells``.  ``position``: the progress bar's line."""
+    real-time factor, dwell trimmed) and ``footprint_cells``.  ``position``: the progress bar's line; ``seed``: as
+    :func:`setup`."""
     from tqdm import tqdm
 
     from ..coating_contact import trim_dwell
@@ -51,7 +57,7 @@ def grind_mode(out, mode: str, plan: str, quick: bool, position: int = 0) -> dic
     if mode not in ("learned", "constant"):
         raise ValueError(f"mode: expected 'learned' or 'constant', got {mode!r}")
     out = Path(out)
-    base, _, passes, demos, f_mean = setup(plan, quick)
+    base, _, passes, demos, f_mean = setup(plan, quick, seed)
     total = footprint = X = Y = sink = None
     per_pass, steps = [], []
     for name, s, g in tqdm(passes, desc=f"coating, {mode} force", unit="pass", position=position):
