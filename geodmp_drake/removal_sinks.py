@@ -66,11 +66,11 @@ def removal_sink(scenario, rollout=None):
 
 
 def panel_coating_sink(removal, origin, reach: float = DISC_RADIUS):
-    """The coated panel's :class:`geodmp_drake.coating_contact.CoatingSink` (``removal``: the scenario's
-    ``Removal``; ``origin``: the panel's real position).  Its map reaches ``reach`` [m] (default one disc radius;
-    rounded up to whole cells, so that the cells line up with the panel's edges) beyond the panel on every side, so a pass may let the disc overhang the panel's edge (as a sander runs off an
-    edge to grind up to it); the cells beyond the panel are not ``on_part``: nothing there carries the disc's
-    pressure, nor any coating."""
+    """The coated panel's :class:`geodmp_drake.coating_contact.CoatingSink` (``removal``: the scenario's ``Removal``;
+    ``origin``: the panel's real position). Its map reaches ``reach`` [m] (default one disc radius; rounded up to
+    whole cells, so that the cells line up with the panel's edges) beyond the panel on every side, so a pass may
+    let the disc overhang the panel's edge (as a sander runs off an edge to grind up to it); the cells beyond the
+    panel are not ``on_part``: nothing there carries the disc's pressure, nor any coating."""
     from .coating_contact import CoatingSink, DiscTool
     from .synthetic import FreeformPanel
 

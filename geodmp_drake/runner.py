@@ -50,7 +50,8 @@ def demonstration_from_scenario(scenario: Scenario, surface: SurfaceModel | None
 def surface_from_scenario(scenario: Scenario) -> tuple[list[Demonstration], SurfaceModel]:
     """The demonstrations of a surface scenario and the :class:`~geodmp_drake.surface.SurfaceModel` fitted to them:
     ``synthetic_surface`` = ``surface_model.passes`` raster passes over the panel at ``workpiece_position``
-    (``demo_rate``, ``demo_seed``, ``surface_model.edge_margin`` / ``keep_pressure``), else every demonstration of the CSV file."""
+    (``demo_rate``, ``demo_seed``, ``surface_model.edge_margin`` / ``keep_pressure``), else every demonstration of
+    the CSV file."""
     enc = scenario.surface_model
     if scenario.demonstration == "synthetic_surface":
         from .removal_sinks import DISC_RADIUS

@@ -184,7 +184,7 @@ def chamfer_demonstration(rate: float = 100.0, *, seed: int = 0, geometry: Chamf
 
 # Where the surface scenarios put the panel frame in the robot base frame (panel axes parallel to the base's) [m].
 DEFAULT_PANEL_POSE = (0.55, 0.0, -0.10)
-# The raster of surface_demonstrations by default: its passes 10 mm inside the panel's ends, 7.5 mm inside its sides [m].
+# surface_demonstrations' raster by default: its passes 10 mm inside the panel's ends, 7.5 mm inside its sides [m].
 RASTER_MARGINS = (0.010, 0.0075)
 
 

@@ -13,6 +13,9 @@ from .station import rotation_from_wxyz
 __all__ = ["solve_tcp_ik", "solve_tcp_path_ik", "joint_limit_margins"]
 
 
+RESTART_STEP = 0.02  # rad: how far the last restart's start is moved from the seed in every joint
+
+
 def _check_plant_for_ik(plant, tcp_frame) -> int:
     """Validate the plant/frame pair for IK and return the number of positions."""
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
@@ -30,8 +33,9 @@ def solve_tcp_ik(plant: MultibodyPlant, tcp_frame, position, quaternion_wxyz, q_
     The position must be met within ``position_tolerance`` [m] (box per axis) and the orientation within
     ``orientation_tolerance`` [rad]; the joints stay within their limits shrunk by ``joint_margin`` [rad].  The
     cost pulls towards ``q_seed`` (weight 1) and ``q_nominal`` (weight ``nominal_weight``; default: ``q_seed``), so a
-    warm-started sequence stays on one branch.  Raises ValueError (naming the pose) when no solution is found:
-    a bad solution is never returned.
+    warm-started sequence stays on one branch.  A start that fails is followed by one from ``q_nominal`` and one
+    from ``q_seed`` + :data:`RESTART_STEP`.  Raises ValueError (naming the pose) when no solution is found: a bad
+    solution is never returned.
     """
     nq = _check_plant_for_ik(plant, tcp_frame)
     p = finite_vector(position, 3, "position")
@@ -51,12 +55,21 @@ def solve_tcp_ik(plant: MultibodyPlant, tcp_frame, position, quaternion_wxyz, q_
     ik.AddOrientationConstraint(plant.world_frame(), R, tcp_frame, RotationMatrix(), orientation_tolerance)
     prog.AddQuadraticErrorCost(np.eye(nq), seed, q)
     prog.AddQuadraticErrorCost(nominal_weight * np.eye(nq), nominal, q)
-    prog.SetInitialGuess(q, np.clip(seed, lower, upper))
-    result = Solve(prog)
-    q_sol = result.GetSolution(q)
-    _verify_ik(plant, ik.context(), tcp_frame, q_sol, p, R, position_tolerance, orientation_tolerance,
-               lower, upper, result.is_success())
-    return q_sol
+    # The local solver can stall from one start on a reachable pose: it is started again from the nominal posture
+    # and from the seed moved 0.02 rad in every joint (same program and cost: only the start differs).
+    starts = [seed] + ([nominal] if not np.array_equal(nominal, seed) else []) + [seed + RESTART_STEP]
+    for k, start in enumerate(starts):
+        prog.SetInitialGuess(q, np.clip(start, lower, upper))
+        result = Solve(prog)
+        q_sol = result.GetSolution(q)
+        try:
+            _verify_ik(plant, ik.context(), tcp_frame, q_sol, p, R, position_tolerance, orientation_tolerance,
+                       lower, upper, result.is_success())
+        except ValueError:
+            if k == len(starts) - 1:
+                raise
+            continue
+        return q_sol
 
 
 def _joint_bounds(plant: MultibodyPlant, joint_margin: float) -> tuple[np.ndarray, np.ndarray]:

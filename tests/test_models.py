@@ -376,3 +376,17 @@ def test_tool_and_workpiece_can_be_given_as_paths():
     ctx = station.plant.CreateDefaultContext()
     np.testing.assert_allclose(station.tcp_frame.CalcPoseInWorld(ctx).translation(), [0, 0, 1.396], atol=1e-12)
     assert station.workpiece is not None
+
+
+def test_ik_restarts_where_the_solver_stalls_from_its_seed():
+    """A reachable pose 20 mm past the panel's corner on which the solver stalls when started from this seed (a
+    posture a few cm away): the restart from the seed moved by RESTART_STEP finds it, close to the seed."""
+    from geodmp_drake.tcp_ik import RESTART_STEP
+
+    disc = make_station_plant("disc")
+    q_seed = [0.24984333122234628, 1.5286638903117016, -0.7194105495807728, -1.083696643435601, -2.087691604084459,
+              -0.8054150743118345, -0.6119070084448819]
+    p = [0.670000015200048, -0.07929166666666666, -0.10567415849634695]
+    q_wxyz = [0.013716032732052847, 0.9994062117870264, -0.007515802485852475, 0.03070190548797122]
+    q = solve_tcp_ik(disc.plant, disc.tcp_frame, p, q_wxyz, q_seed)
+    assert np.abs(q - q_seed).max() < 5 * RESTART_STEP

@@ -71,12 +71,14 @@ def test_demonstrations_past_the_panel_edges():
     from geodmp_drake.scenario import SurfaceEncoding, SurfacePath
 
     base = Scenario(demonstration="synthetic_surface", tool="disc", workpiece="panel",
-                    workpiece_position=[0.55, 0.0, -0.10], surface_path=SurfacePath(start=[0.43, -0.09], goal=[0.67, -0.09]),
+                    workpiece_position=[0.55, 0.0, -0.10],
+                    surface_path=SurfacePath(start=[0.43, -0.09], goal=[0.67, -0.09]),
                     removal=Removal(enabled=True, resolution=0.002))
     past = dc.replace(base, surface_model=SurfaceEncoding(edge_margin=[-0.02, -0.02], keep_pressure=True))
     past.validate()
     sink = removal_sink(past)
-    assert sink.map.shape[0] > removal_sink(dc.replace(base, surface_path=SurfacePath([0.5, 0.0], [0.6, 0.0]))).map.shape[0]
+    inside = removal_sink(dc.replace(base, surface_path=SurfacePath([0.5, 0.0], [0.6, 0.0])))
+    assert sink.map.shape[0] > inside.map.shape[0]
     assert sink.on_part.sum() == 100 * 75
     with pytest.raises(ValueError, match=r"surface_path\.start.*past its edges"):
         dc.replace(past, surface_path=SurfacePath(start=[0.42, -0.09], goal=[0.6, 0.0])).validate()

@@ -23,7 +23,8 @@ def add_parsers(subparsers) -> None:
 
 
 def run(args) -> int:
-    """Run the experiment; 1 if a run did not complete its path (everything is still written)."""
+    """Run the experiment; 1 if a run did not complete its path (surface: a pass with the learned field; the
+    constant force's are reported), everything still written."""
     if args.name == "surface":
         return _surface(args)
     from .chamfer import run_experiment
@@ -55,6 +56,11 @@ def _surface(args) -> int:
               f"{r['putty_worn_pct_left']:.1f}, right {r['putty_worn_pct_right']:.1f})")
     for k, v in m["targets"].items():
         print(f"  {k}: {'met' if v else 'NOT met'}")
+    for mode, r in m["modes"].items():
+        short = [p["pass"] for p in r["passes"] if not p["path_completed"]]
+        if short:
+            print(f"  {mode}: passes that did not complete their path: {', '.join(short)}")
     print(f"report -> {args.out}/report.html")
-    done = all(p["path_completed"] for r in m["modes"].values() for p in r["passes"])
+    # the learned field's passes must complete; the constant force's are the comparison, reported as they ran
+    done = all(p["path_completed"] for p in m["modes"]["learned"]["passes"])
     return 0 if done else 1
