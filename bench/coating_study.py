@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The coating's removal replayed on other parameters: pad stiffness, k_p, the passes' overlap.
 
-    PYTHONPATH=. python bench/coating_study.py --runs DIR [--out bench/results]
+    PYTHONPATH=. python bench/coating_study.py --runs DIR [--force-cap N ...] [--out bench/results]
 
 ``DIR`` is an output of ``geodmp-drake experiment surface`` (its ``tool_<mode>.npz``: every removal step's tool
 motion and the simulated contact's force, pass by pass, and ``dose_<mode>.npz``: the passes' footprint).  The
@@ -13,7 +13,8 @@ process plan's (:func:`plan_k_p`: the dose the 13 passes deliver per unit area r
 with a 25 % margin), the passes ground (all 13, or a1-a7 only: the a passes are 16.7 mm apart, the b passes 30 mm, with a
 60 mm disc), and the disc's dwell at a pass's ends (``trimmed`` as the experiment grinds it: set down on the move
 and lifted off at the stop, :func:`geodmp_drake.coating_contact.trim_dwell`; or ``kept``: standing pressed and
-spinning at both ends as simulated).  Prints paint removed / putty worn (share of the footprint
+spinning at both ends as simulated); ``--force-cap``: the experiment's parameters with every step's force capped
+(how much a contact spike of the simulation grinds).  Prints paint removed / putty worn (share of the footprint
 of the passes ground), per half, and the dose the passes deliver per unit area; writes ``coating_study.json``.
 """
 from __future__ import annotations
@@ -65,6 +66,8 @@ def main(argv=None) -> int:
     ap.add_argument("--k-p", type=float, nargs="*", help="paint k_p [1/Pa] (default 6e-9 and the plan's)")
     ap.add_argument("--passes", nargs="*", choices=["all", "a only"], help="pass sets (default all)")
     ap.add_argument("--dwell", nargs="*", choices=["trimmed", "kept"], help="end dwell (default trimmed)")
+    ap.add_argument("--force-cap", type=float, nargs="*", default=[],
+                    help="also the experiment's parameters with every step's force capped at this [N] (contact spikes)")
     ap.add_argument("--json", default="coating_study.json", help="the JSON's file name in --out")
     args = ap.parse_args(argv)
     from geodmp_drake.coating_contact import trim_dwell
@@ -78,7 +81,7 @@ def main(argv=None) -> int:
     runs = Path(args.runs)
     rows = []
 
-    def run(mode, steps, names, ref, K, k_paint, passes, dwell):
+    def run(mode, steps, names, ref, K, k_paint, passes, dwell, cap=None):
         keep = {i for i, n in enumerate(names) if passes == "all" or n.startswith("a")}
         r = dc.replace(r0, coating_stiffness=K, coating_k_p=[k_paint, k_paint * r0.coating_k_p[1] / r0.coating_k_p[0]])
         sink = removal_sink(dc.replace(base, removal=r))  # the experiment's map
@@ -93,7 +96,7 @@ def main(argv=None) -> int:
             if dwell == "trimmed":  # set down on the move, lifted off at the stop (as the experiment)
                 mine = trim_dwell(mine, DISC_FACE_OFFSET, MIN_FEED)
             for t, f, dt in mine:
-                sink.add_tool(t, f, dt)
+                sink.add_tool(t, f if cap is None else min(f, cap), dt)
         fp = np.zeros(X.shape, dtype=bool)
         for i in keep:
             xy = np.array([(t.origin + DISC_FACE_OFFSET * t.axis)[:2] for j, t, f, _ in steps if j == i and f > 0.0])
@@ -102,13 +105,16 @@ def main(argv=None) -> int:
             fp = ref["footprint"]
         m = coating_metrics(r, dmap.dose, X, fp, float(o[0]))
         row = {"force": mode, "stiffness_Pa_m": K, "k_p_paint": k_paint, "passes": passes, "end_dwell": dwell,
+               "force_cap_N": cap, "steps_capped": 0 if cap is None else sum(
+                   1 for j, _, f, _ in steps if j in keep and f > cap),
                "dose_left_MPa_mm": 1e-3 * float(dmap.dose[fp & left].mean()),
                "dose_right_MPa_mm": 1e-3 * float(dmap.dose[fp & ~left].mean()), **m}
-        if K == r0.coating_stiffness and k_paint == r0.coating_k_p[0] and passes == "all" and dwell == "trimmed":
+        if (K == r0.coating_stiffness and k_paint == r0.coating_k_p[0] and passes == "all" and dwell == "trimmed"
+                and cap is None):
             row["replay_vs_experiment_max_rel"] = float(np.abs(dmap.dose - ref["dose"]).max()
                                                         / max(ref["dose"].max(), 1e-30))
         rows.append(row)
-        print(f"{mode} K={K:.0e} k_p={k_paint:.2e} {passes} dwell {dwell}: paint {m['paint_removed_pct']:.1f} % "
+        print(f"{mode} K={K:.0e} k_p={k_paint:.2e} {passes} dwell {dwell} cap {cap}: paint {m['paint_removed_pct']:.1f} % "
               f"(L {m['paint_removed_pct_left']:.1f} R {m['paint_removed_pct_right']:.1f}), putty "
               f"{m['putty_worn_pct']:.1f} % (L {m['putty_worn_pct_left']:.1f} R {m['putty_worn_pct_right']:.1f})",
               flush=True)
@@ -121,6 +127,8 @@ def main(argv=None) -> int:
         names, steps = load_tool_steps(runs / f"tool_{mode}.npz")
         ref = np.load(runs / f"dose_{mode}.npz")
         run(mode, steps, names, ref, r0.coating_stiffness, r0.coating_k_p[0], "all", "trimmed")  # the experiment's
+        for cap in args.force_cap:
+            run(mode, steps, names, ref, r0.coating_stiffness, r0.coating_k_p[0], "all", "trimmed", cap)
         for K in args.stiffness or (1e8, 1e7, 2e6, 1e6):
             for k_paint in args.k_p or (6.0e-9, plan["k_p"]):
                 for passes in args.passes or ("all",):
@@ -129,7 +137,7 @@ def main(argv=None) -> int:
                             run(mode, steps, names, ref, K, k_paint, passes, dwell)
     print(table(rows, [("force", "force", "s"), ("stiffness_Pa_m", "K [Pa/m]", ".0e"),
                        ("k_p_paint", "k_p paint [1/Pa]", ".2e"), ("passes", "passes", "s"),
-                       ("end_dwell", "end dwell", "s"),
+                       ("end_dwell", "end dwell", "s"), ("force_cap_N", "force cap [N]", ".0f"),
                        ("dose_left_MPa_mm", "dose left [MPa mm]", ".1f"),
                        ("dose_right_MPa_mm", "dose right [MPa mm]", ".1f"),
                        ("paint_removed_pct", "paint removed %", ".1f"),
