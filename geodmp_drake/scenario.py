@@ -413,7 +413,6 @@ class Scenario:
         if enc.passes < 2:
             raise ValueError(f"surface_model.passes: expected an integer >= 2, got {enc.passes}")
 
-
     def _validate_raster(self) -> None:
         from .removal_sinks import DISC_RADIUS
 
