@@ -41,6 +41,9 @@ class SkillConfig:
     speed_floor : a time term ``(c dt)^2`` in the phase's metric, ``c`` = this fraction of the median moving speed
         (:func:`~geodmp_drake.demonstration.resample_by_length`); 0 is the pure pose-path length.
     converge : fraction of the path over which the end residual is blended out (0 disables).
+    kinks : give jumps of the demonstrated turn rate (kinks in the orientation) one of the orientation primitive's
+        ``n_basis`` basis functions each (:mod:`geodmp_drake.primitives.kinks`); none found = the plain primitive;
+        :class:`GrindingSkill` only.
     synchronize : read the orientation and force primitives at the phase where the position primitive actually is
         on the demonstrated path (:mod:`geodmp_drake.phase_sync`); :class:`GrindingSkill` only (the time arm runs
         as a time-based DMP is run).
@@ -55,6 +58,7 @@ class SkillConfig:
     speed_floor: float = 0.0
     converge: float = 0.05
     synchronize: bool = True
+    kinks: bool = True
     alpha_z: float = 25.0
     beta_z: float = 6.25
     alpha_x: float = float(np.log(100.0))
@@ -78,6 +82,8 @@ class SkillConfig:
             raise ValueError(f"speed_floor: expected a finite fraction >= 0, got {self.speed_floor}")
         if not isinstance(self.synchronize, (bool, np.bool_)):
             raise ValueError(f"synchronize: expected True or False, got {self.synchronize!r}")
+        if not isinstance(self.kinks, (bool, np.bool_)):
+            raise ValueError(f"kinks: expected True or False, got {self.kinks!r}")
 
     @property
     def gains(self) -> DmpGains:
@@ -112,7 +118,7 @@ class GrindingSkill:
         self.config = SkillConfig(n_basis=n_basis, **config)
         gains = self.config.gains
         self.position = AlDmp(n_basis, gains)
-        self.orientation = GeoDmp(n_basis, gains)
+        self.orientation = GeoDmp(n_basis, gains, kinks=self.config.kinks)
         self.force = ForceRbf(n_basis)
         self.samples: LengthSamples | None = None
         self.spread: dict | None = None

@@ -89,20 +89,37 @@ class AxisScaling:
 
 
 class ForcingTerm:
-    """``f(u) = x(u) Psi(u) W``: fit from a target on a grid, evaluated on any grid (without the scaling)."""
+    """``f(u) = x(u) Psi(u) W``: fit from a target on a grid, evaluated on any grid (without the scaling).
 
-    def __init__(self, n_basis: int, alpha_x: float, ridge: float = 1e-10, overlap: float = DEFAULT_OVERLAP):
+    With ``kinks`` (:class:`~.kinks.Kinks`, two columns each) the design is ``x(u) [Psi(u), F(u)]`` and ``weights``
+    holds the Gaussians' rows first, then the kink features' (``n_basis`` = the Gaussians alone).
+    """
+
+    def __init__(self, n_basis: int, alpha_x: float, ridge: float = 1e-10, overlap: float = DEFAULT_OVERLAP,
+                 kinks=None):
         self.basis = RbfBasis(n_basis, overlap)
         self.alpha_x = float(alpha_x)
         self.ridge = float(ridge)
+        self.kinks = kinks if kinks is not None and len(kinks) else None
         self.weights: np.ndarray | None = None
 
+    def _design(self, u: np.ndarray) -> np.ndarray:
+        psi = self.basis(u)
+        return psi if self.kinks is None else np.hstack([psi, self.kinks.features(u)])
+
     def fit(self, u: np.ndarray, target: np.ndarray) -> "ForcingTerm":
-        self.weights = self.basis.fit(u, phase_variable(u, self.alpha_x), target, self.ridge)
+        x = phase_variable(u, self.alpha_x)
+        if self.kinks is None:
+            self.weights = self.basis.fit(u, x, target, self.ridge)
+            return self
+        a = self._design(u) * x[:, None]
+        ata = a.T @ a
+        lam = self.ridge * max(float(np.trace(ata)), 1e-300)
+        self.weights = np.linalg.solve(ata + lam * np.eye(len(ata)), a.T @ np.asarray(target, dtype=float))
         return self
 
     def __call__(self, u: np.ndarray) -> np.ndarray:
-        return phase_variable(u, self.alpha_x)[:, None] * (self.basis(u) @ self.weights)
+        return phase_variable(u, self.alpha_x)[:, None] * (self._design(u) @ self.weights)
 
 
 def _saved_overlap(state: dict) -> float:

@@ -20,8 +20,8 @@ import numpy as np
 from .. import quaternion as quat
 from .dmp import (AxisScaling, DmpGains, ForcingTerm, choose_branch, goal_errors, quaternion_euler_targets,
                   quaternion_rates, quaternion_rollout, smoothstep5)
-from ..phase import RbfBasis
 from .dmp import _saved_overlap
+from .kinks import NO_KINKS, Kinks, detect_kinks
 from .validation import check_grid, check_quaternion
 
 __all__ = ["GeoDmp", "fit_quaternion_dmp"]
@@ -59,10 +59,19 @@ def start_goal_error(q0: np.ndarray, qg: np.ndarray, reference: np.ndarray) -> n
 
 
 class GeoDmp:
-    """Orientation primitive ``q(sigma)`` on S^3 learned from one demonstration."""
+    """Orientation primitive ``q(sigma)`` on S^3 learned from one demonstration.
 
-    def __init__(self, n_basis: int = 30, gains: DmpGains = DmpGains(), ridge: float = 1e-10):
+    ``kinks=True``: jumps of the demonstrated turn rate (:mod:`.kinks`) get one basis function each of the
+    ``n_basis`` (the forcing of the ramp at the kink) instead of a Gaussian; with none found the primitive is the plain
+    one, bit for bit.  ``found_kinks`` holds what the fit found.
+    """
+
+    def __init__(self, n_basis: int = 30, gains: DmpGains = DmpGains(), ridge: float = 1e-10, kinks: bool = False):
         self.gains = gains
+        self.n_basis = int(n_basis)
+        self.ridge = float(ridge)
+        self.find_kinks = bool(kinks)
+        self.found_kinks: Kinks = NO_KINKS
         self.forcing = ForcingTerm(n_basis, gains.alpha_x, ridge)
         self.start = self.goal = self.rate0 = self.error0 = None
         self.scaling: AxisScaling | None = None
@@ -73,7 +82,13 @@ class GeoDmp:
 
     def fit(self, sigma: np.ndarray, quaternion: np.ndarray) -> "GeoDmp":
         """Learn from ``quaternion (M, 4)`` on the uniform grid ``sigma (M,)`` from 0 to 1 (eq. 33)."""
-        sigma = check_grid(sigma, "sigma", self.forcing.basis.n_basis)
+        sigma = check_grid(sigma, "sigma", self.n_basis)
+        if self.find_kinks:
+            q = quat.make_continuous(quat.as_quaternions(quaternion, "quaternion"))
+            if q.ndim != 2 or len(q) != len(sigma):
+                raise ValueError(f"quaternion: expected shape ({len(sigma)}, 4), got shape {q.shape}")
+            rate, _ = quaternion_euler_targets(q, float(sigma[1] - sigma[0]))
+            self._set_kinks(detect_kinks(sigma, rate, self.n_basis, self.gains.alpha_z))
         self.start, self.goal, self.rate0, self.error0, self.scaling = fit_quaternion_dmp(
             self.forcing, sigma, quaternion, self.gains, integration_grid=True)
         return self
@@ -99,16 +114,25 @@ class GeoDmp:
             q, eta, deta = blend_rotation(sigma, q, eta, deta, residual, converge)
         return q, eta, deta, residual
 
+    def _set_kinks(self, kinks: Kinks, overlap: float | None = None) -> None:
+        self.found_kinks = kinks
+        overlap = self.forcing.basis.overlap if overlap is None else overlap
+        self.forcing = ForcingTerm(self.n_basis - kinks.n_features, self.gains.alpha_x, self.ridge, overlap, kinks)
+
     def state_dict(self) -> dict:
-        return {"n_basis": self.forcing.basis.n_basis, "overlap": self.forcing.basis.overlap,
-                "weights": self.forcing.weights, "start": self.start,
-                "goal": self.goal, "rate0": self.rate0, "error0": self.error0, "offset": self.scaling.offset,
-                "scaled": self.scaling.scaled}
+        d = {"n_basis": self.forcing.basis.n_basis, "overlap": self.forcing.basis.overlap,
+             "weights": self.forcing.weights, "start": self.start,
+             "goal": self.goal, "rate0": self.rate0, "error0": self.error0, "offset": self.scaling.offset,
+             "scaled": self.scaling.scaled}
+        if len(self.found_kinks):  # "n_basis" stays the Gaussians', as files without kinks have it
+            d.update({"kink_center": self.found_kinks.center, "kink_width": self.found_kinks.width})
+        return d
 
     @classmethod
     def from_state(cls, d: dict, gains: DmpGains) -> "GeoDmp":
-        obj = cls(int(d["n_basis"]), gains)
-        obj.forcing.basis = RbfBasis(obj.forcing.basis.n_basis, _saved_overlap(d))
+        kinks = Kinks(d["kink_center"], d["kink_width"], gains.alpha_z) if "kink_center" in d else NO_KINKS
+        obj = cls(int(d["n_basis"]) + kinks.n_features, gains, kinks=len(kinks) > 0)
+        obj._set_kinks(kinks, _saved_overlap(d))
         obj.forcing.weights = np.asarray(d["weights"], dtype=float)
         obj.start, obj.goal, obj.rate0, obj.error0 = (np.asarray(d[k], dtype=float)
                                                       for k in ("start", "goal", "rate0", "error0"))

@@ -1,0 +1,143 @@
+"""Kinks in a demonstrated rotation: where its rate along the phase jumps, and forcing-term features that follow one.
+
+A tool that turns along a curve and then runs straight on (the chamfer's half circle meeting a leg) turns at a rate
+``eta = dq/dsigma`` that jumps at the junction: the orientation has a kink there.  The low-pass of the
+demonstration rounds the jump into a narrow ramp, narrower than the spacing of the forcing term's Gaussians, and
+the transformation system turns it into a narrow bump of ``deta`` plus a step of ``alpha_z eta`` in the forcing
+target ``deta - alpha_z (beta_z e - eta)``: Gaussians of the basis spacing round it again, and the primitive cuts
+the corner.
+
+:func:`detect_kinks` finds such jumps in the rate of a uniformly sampled rotation: the difference between the
+mean rate just after and just before each sample, over a window of an eighth of the basis spacing, compared with
+its median along the motion (how fast the rate changes anyway: smooth turning, wobble, noise) and with the
+motion's typical rate.  A smooth change of rate gives a difference proportional to the window; a jump gives the
+jump itself whatever the window, so a jump stands out by a large factor where a smooth change does not.  Each kink
+found gets a centre and a width: the ramp ``J Phi((u - c) / w)`` (``Phi`` the normal CDF) fitted to the rate
+around it.
+
+:class:`Kinks` turns each into one extra column of the forcing term's design: the forcing target of that ramp
+itself, ``d/du + alpha_z`` applied to ``Phi((u - c) / w)``, i.e. ``N(u; c, w) + alpha_z Phi((u - c) / w)`` (``N`` the
+normal density), whose least-squares weight is the jump ``J`` (one per rotation axis); multiplied by the phase ``x``
+like the Gaussians (so the forcing term still decays to the goal).  A primitive with ``K`` kinks uses
+``n_basis - K`` Gaussians: the total number of basis functions stays ``n_basis``.  Two free columns per kink (the
+bump and the step apart) were measured worse on the chamfer (they take two Gaussians and fit the noise at the
+kink).  The command stays continuous across a kink: the feature only shapes the forcing term, which the
+transformation system integrates twice into ``q``; the rate ``eta`` follows the demonstrated ramp, bounded by the
+demonstration's own rates on both sides.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import erf
+
+__all__ = ["Kinks", "detect_kinks", "NO_KINKS"]
+
+# A jump in rate counts as a kink when it is this many times the median rate difference along the motion ...
+KINK_RATIO = 8.0
+# ... and at least this fraction of the motion's typical (95th percentile) rate.
+KINK_FRACTION = 0.25
+
+
+@dataclass(frozen=True)
+class Kinks:
+    """Kinks at ``center`` (K,) with ramp widths ``width`` (K,), both in units of the phase ``u`` in [0, 1], for a
+    transformation system with gain ``alpha_z``."""
+
+    center: np.ndarray
+    width: np.ndarray
+    alpha_z: float = 25.0
+
+    def __post_init__(self):
+        c = np.asarray(self.center, dtype=float).reshape(-1)
+        w = np.asarray(self.width, dtype=float).reshape(-1)
+        if c.shape != w.shape or not (np.all(np.isfinite(c)) and np.all(np.isfinite(w))):
+            raise ValueError(f"kinks: expected finite centres and widths of one length, got {c.shape} and {w.shape}")
+        if np.any(w <= 0.0):
+            raise ValueError(f"kinks.width: expected widths > 0, got {w}")
+        if not np.isfinite(self.alpha_z) or self.alpha_z <= 0.0:
+            raise ValueError(f"kinks.alpha_z: expected a finite gain > 0, got {self.alpha_z}")
+        object.__setattr__(self, "center", c)
+        object.__setattr__(self, "width", w)
+
+    def __len__(self) -> int:
+        return len(self.center)
+
+    @property
+    def n_features(self) -> int:
+        return len(self.center)
+
+    def features(self, u) -> np.ndarray:
+        """The ramps' forcing columns (len(u), K) at ``u``: ``N(u; c, w) + alpha_z Phi((u - c) / w)``."""
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        d = (u[:, None] - self.center[None, :]) / self.width[None, :]
+        density = np.exp(-0.5 * d * d) / (np.sqrt(2.0 * np.pi) * self.width[None, :])
+        return density + self.alpha_z * 0.5 * (1.0 + erf(d / np.sqrt(2.0)))
+
+
+NO_KINKS = Kinks(np.zeros(0), np.zeros(0))
+
+
+def _window_means(rate: np.ndarray, h: int):
+    """Mean of ``rate`` over the ``h`` samples after and before each sample k in [h, K - h)."""
+    c = np.concatenate([np.zeros((1, rate.shape[1])), np.cumsum(rate, axis=0)], axis=0)
+    k = np.arange(h, len(rate) - h + 1)
+    return k, (c[k + h] - c[k]) / h, (c[k] - c[k - h]) / h
+
+
+def _ramp_fit(u: np.ndarray, rate: np.ndarray, center: float, width: float) -> float:
+    """Residual of ``rate`` ~ a + b (u - c) + J Phi((u - c) / w) (least squares, every column alike)."""
+    d = u - center
+    a = np.column_stack([np.ones_like(u), d, 0.5 * (1.0 + erf(d / (np.sqrt(2.0) * width)))])
+    coef, *_ = np.linalg.lstsq(a, rate, rcond=None)
+    return float(np.sum((a @ coef - rate) ** 2))
+
+
+def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float = 25.0,
+                 max_kinks: int | None = None) -> Kinks:
+    """Kinks of a motion whose rate along the uniform grid ``u`` (K,) is ``rate`` (K, D).
+
+    At most ``max_kinks`` (default ``n_basis // 10``: each kink takes one of the ``n_basis`` basis functions), the
+    strongest first, at least a basis spacing apart; none when the rate changes smoothly at the basis resolution.
+    """
+    u = np.asarray(u, dtype=float)
+    rate = np.asarray(rate, dtype=float)
+    if rate.ndim == 1:
+        rate = rate[:, None]
+    if rate.shape[0] != len(u) or not np.all(np.isfinite(rate)):
+        raise ValueError(f"rate: expected finite values of shape ({len(u)}, D), got shape {rate.shape}")
+    max_kinks = n_basis // 10 if max_kinks is None else int(max_kinks)
+    du = float(u[1] - u[0])
+    spacing = 1.0 / (n_basis - 1)
+    h = int(round(0.125 * spacing / du))
+    if max_kinks < 1 or h < 2 or len(u) < 8 * h:
+        return NO_KINKS
+    k, after, before = _window_means(rate, h)
+    jump = np.linalg.norm(after - before, axis=1)
+    typical = float(np.percentile(np.linalg.norm(rate, axis=1), 95))
+    threshold = max(KINK_RATIO * float(np.median(jump)), KINK_FRACTION * typical)
+    if not threshold > 0.0:
+        return NO_KINKS
+    sep = int(round(spacing / du))
+    centers, widths = [], []
+    for i in np.argsort(-jump, kind="stable"):
+        if jump[i] < threshold or len(centers) >= max_kinks:
+            break
+        if any(abs(k[i] - j) < sep for j in centers):
+            continue
+        centers.append(int(k[i]))
+    out_c, out_w = [], []
+    for j in centers:
+        lo, hi = max(j - 3 * h, 0), min(j + 3 * h, len(u))
+        uu, rr = u[lo:hi], rate[lo:hi]
+        best = None
+        for c in u[max(j - h // 2, 0):j + h // 2 + 1]:
+            for w in np.geomspace(du, h * du, 12):
+                r = _ramp_fit(uu, rr, c, w)
+                if best is None or r < best[0]:
+                    best = (r, c, w)
+        out_c.append(best[1])
+        out_w.append(best[2])
+    order = np.argsort(out_c)
+    return Kinks(np.asarray(out_c)[order], np.asarray(out_w)[order], alpha_z)
