@@ -50,8 +50,9 @@ def load_skill(cls, path):
             raise ValueError(f"path: {str(path)!r} holds a {kind}, expected a {name} (load it with {kind}.load)")
         try:
             config = json.loads(str(data["config"]))
-            if name == "GrindingSkill":  # files written before the phase map existed ran without it
+            if name == "GrindingSkill":  # files written before the phase map / the kinks existed ran without them
                 config.setdefault("synchronize", False)
+                config.setdefault("kinks", False)
             skill = cls(**config)
             part = {p: {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith(p + ".")}
                     for p in ("position", "orientation", "force", "samples")}

@@ -30,6 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize
 from scipy.special import erf
 
 __all__ = ["Kinks", "detect_kinks", "NO_KINKS"]
@@ -98,8 +99,9 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
                  max_kinks: int | None = None) -> Kinks:
     """Kinks of a motion whose rate along the uniform grid ``u`` (K,) is ``rate`` (K, D).
 
-    At most ``max_kinks`` (default ``n_basis // 10``: each kink takes one of the ``n_basis`` basis functions), the
-    strongest first, at least a basis spacing apart; none when the rate changes smoothly at the basis resolution.
+    At most ``max_kinks`` (default ``(n_basis - 10) // 10``: each kink takes one of the ``n_basis`` basis
+    functions, and below 20 of them every Gaussian is needed for the rest of the motion), the strongest first, at
+    least a basis spacing apart; none when the rate changes smoothly at the basis resolution.
     """
     u = np.asarray(u, dtype=float)
     rate = np.asarray(rate, dtype=float)
@@ -107,7 +109,7 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
         rate = rate[:, None]
     if rate.shape[0] != len(u) or not np.all(np.isfinite(rate)):
         raise ValueError(f"rate: expected finite values of shape ({len(u)}, D), got shape {rate.shape}")
-    max_kinks = n_basis // 10 if max_kinks is None else int(max_kinks)
+    max_kinks = (n_basis - 10) // 10 if max_kinks is None else int(max_kinks)
     du = float(u[1] - u[0])
     spacing = 1.0 / (n_basis - 1)
     h = int(round(0.125 * spacing / du))
@@ -137,7 +139,14 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
                 r = _ramp_fit(uu, rr, c, w)
                 if best is None or r < best[0]:
                     best = (r, c, w)
-        out_c.append(best[1])
-        out_w.append(best[2])
+        # refined off the grid: the centre and width between grid values (the fit is sensitive to both at the
+        # scale of one sample, so a recording at another rate would otherwise land on other grid values)
+        res = minimize(lambda x: _ramp_fit(uu, rr, x[0], du * np.exp(x[1])), [best[1], np.log(best[2] / du)],
+                       method="Nelder-Mead", options={"xatol": 1e-3, "fatol": 1e-12 * max(best[0], 1e-300)})
+        c, w = float(res.x[0]), float(du * np.exp(res.x[1]))
+        if not (res.fun <= best[0] and abs(c - best[1]) <= h * du and du / 4 <= w <= 2 * h * du):
+            c, w = best[1], best[2]
+        out_c.append(c)
+        out_w.append(w)
     order = np.argsort(out_c)
     return Kinks(np.asarray(out_c)[order], np.asarray(out_w)[order], alpha_z)
