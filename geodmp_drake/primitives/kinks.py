@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 from scipy.special import erf
 
 __all__ = ["Kinks", "detect_kinks", "NO_KINKS"]
@@ -91,8 +90,15 @@ def _ramp_fit(u: np.ndarray, rate: np.ndarray, center: float, width: float) -> f
     """Residual of ``rate`` ~ a + b (u - c) + J Phi((u - c) / w) (least squares, every column alike)."""
     d = u - center
     a = np.column_stack([np.ones_like(u), d, 0.5 * (1.0 + erf(d / (np.sqrt(2.0) * width)))])
-    coef, *_ = np.linalg.lstsq(a, rate, rcond=None)
+    ata = a.T @ a
+    coef = np.linalg.solve(ata + 1e-12 * np.trace(ata) * np.eye(3), a.T @ rate)
     return float(np.sum((a @ coef - rate) ** 2))
+
+
+def _vertex(r3: np.ndarray) -> float:
+    """Offset (in grid steps, within +-0.5) of the minimum of the parabola through three equally spaced values."""
+    den = r3[0] - 2.0 * r3[1] + r3[2]
+    return float(np.clip(0.5 * (r3[0] - r3[2]) / den, -0.5, 0.5)) if den > 0.0 else 0.0
 
 
 def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float = 25.0,
@@ -133,19 +139,18 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
     for j in centers:
         lo, hi = max(j - 3 * h, 0), min(j + 3 * h, len(u))
         uu, rr = u[lo:hi], rate[lo:hi]
-        best = None
-        for c in u[max(j - h // 2, 0):j + h // 2 + 1]:
-            for w in np.geomspace(du, h * du, 12):
-                r = _ramp_fit(uu, rr, c, w)
-                if best is None or r < best[0]:
-                    best = (r, c, w)
-        # refined off the grid: the centre and width between grid values (the fit is sensitive to both at the
-        # scale of one sample, so a recording at another rate would otherwise land on other grid values)
-        res = minimize(lambda x: _ramp_fit(uu, rr, x[0], du * np.exp(x[1])), [best[1], np.log(best[2] / du)],
-                       method="Nelder-Mead", options={"xatol": 1e-3, "fatol": 1e-12 * max(best[0], 1e-300)})
-        c, w = float(res.x[0]), float(du * np.exp(res.x[1]))
-        if not (res.fun <= best[0] and abs(c - best[1]) <= h * du and du / 4 <= w <= 2 * h * du):
-            c, w = best[1], best[2]
+        cs = u[max(j - h // 2, 0):j + h // 2 + 1:max(h // 4, 1)]
+        lw = np.linspace(0.0, np.log(h), 6)  # log(width / du)
+        r = np.array([[_ramp_fit(uu, rr, c, du * np.exp(x)) for x in lw] for c in cs])
+        i, m = np.unravel_index(int(np.argmin(r)), r.shape)
+        # refined off the grid by a parabola through the best value and its neighbours along each axis (the fit is
+        # sensitive to both at the scale of one sample, so a recording at another rate would otherwise land on
+        # other grid values); kept only if it fits at least as well
+        c = cs[i] + _vertex(r[i - 1:i + 2, m]) * (cs[1] - cs[0]) if 0 < i < len(cs) - 1 else cs[i]
+        x = lw[m] + _vertex(r[i, m - 1:m + 2]) * (lw[1] - lw[0]) if 0 < m < len(lw) - 1 else lw[m]
+        c, w = float(c), float(du * np.exp(x))
+        if not _ramp_fit(uu, rr, c, w) <= r[i, m]:
+            c, w = float(cs[i]), float(du * np.exp(lw[m]))
         out_c.append(c)
         out_w.append(w)
     order = np.argsort(out_c)
