@@ -114,7 +114,9 @@ class ForcingTerm:
             return self
         a = self._design(u) * x[:, None]
         ata = a.T @ a
-        lam = self.ridge * max(float(np.trace(ata)), 1e-300)
+        # the ridge scaled by the Gaussians' block alone, as without kinks (a kink column is far larger)
+        n = self.basis.n_basis
+        lam = self.ridge * max(float(np.trace(ata[:n, :n])), 1e-300)
         self.weights = np.linalg.solve(ata + lam * np.eye(len(ata)), a.T @ np.asarray(target, dtype=float))
         return self
 
