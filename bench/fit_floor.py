@@ -18,7 +18,9 @@ that truth: no averaging of repeats can get below it.  Two parts:
    chamfer of bench/orientation_accuracy.py (five seeds, constant feed; errors against the variant's own smoothed,
    resampled demonstration as there, with the ``time`` arm on the same yardstick for the issue's targets); and
    the repeats of bench/repeats.py (one demonstration against five, against the truth).  Variants (of the
-   default, phase map included): the phase map off (the skill before it), the smoothing
+   default, phase map and kinks included): the phase map off (the skill before it), the orientation's kink
+   columns off (:mod:`geodmp_drake.primitives.kinks`; the variants that replace the basis run without them too,
+   they are alternatives to it), the smoothing
    time constant, ``length_scale``, the basis width, the basis centres placed by where the forcing target changes
    fastest or by hand at the two junctions (the one place the floor's maximum sits), the forcing term fitted to the
    trajectory it produces instead of to the forcing target, the phase speed low-passed in time (no kink in
@@ -221,15 +223,16 @@ def levers() -> dict:
     return {
         "default": same(lambda n: GrindingSkill(n)),
         "without the phase map": same(lambda n: GrindingSkill(n, synchronize=False)),
+        "without the kinks": same(lambda n: GrindingSkill(n, kinks=False)),
         "smoothing 25 ms": same(lambda n: GrindingSkill(n, smoothing=0.025)),
         "smoothing 0": same(lambda n: GrindingSkill(n, smoothing=0.0)),
         "length_scale 0.05 m/rad": same(lambda n: GrindingSkill(n, length_scale=0.05)),
-        "basis width 0.7 x spacing": same(lambda n: _set_basis(GrindingSkill(n), lambda k, ax: WidthForcing(k, ax, 0.7))),
-        "basis width 1.2 x spacing": same(lambda n: _set_basis(GrindingSkill(n), lambda k, ax: WidthForcing(k, ax, 1.2))),
-        "centres by the target's rate": same(lambda n: _set_basis(GrindingSkill(n), PlacedForcing)),
-        "centres dense at the junctions": same(lambda n: JunctionSkill(n)),
+        "basis width 0.7 x spacing": same(lambda n: _set_basis(GrindingSkill(n, kinks=False), lambda k, ax: WidthForcing(k, ax, 0.7))),
+        "basis width 1.2 x spacing": same(lambda n: _set_basis(GrindingSkill(n, kinks=False), lambda k, ax: WidthForcing(k, ax, 1.2))),
+        "centres by the target's rate": same(lambda n: _set_basis(GrindingSkill(n, kinks=False), PlacedForcing)),
+        "centres dense at the junctions": same(lambda n: JunctionSkill(n, kinks=False)),
         "forcing fitted in trajectory space": same(lambda n: _set_basis(
-            GrindingSkill(n), lambda k, ax: TrajectoryForcing(k, ax, gains.alpha_z, gains.beta_z))),
+            GrindingSkill(n, kinks=False), lambda k, ax: TrajectoryForcing(k, ax, gains.alpha_z, gains.beta_z))),
         "phase speed low-passed (2 %)": same(lambda n: PhaseSmoothSkill(n)),
         "sigma grid 4000": same(lambda n: GrindingSkill(n, n_samples=4000)),
         "list members at 22 ms": (lambda n: GrindingSkill(n), lambda n: GrindingSkill(n, smoothing=0.022)),
