@@ -31,8 +31,9 @@ def _smoothed_ramp(sigma, center, width):
 
 
 def kinked(noise_deg: float = 0.0, seed: int = 0) -> np.ndarray:
-    """A tool that turns about z at 1.2 rad per unit of phase, stops turning at ``KINK`` (a 2 ms-like low-passed
-    kink), with a slow 2-degree tilt wobble about x throughout and optional noise."""
+    """A tool that turns about z at 1.2 rad per unit of phase and stops turning at ``KINK`` (the jump low-passed
+    over 0.002 of the phase, as a demonstration's smoothing leaves it), with a slow 2-degree tilt wobble about x
+    throughout and optional noise."""
     rng = np.random.default_rng(seed)
     yaw = 1.2 * _smoothed_ramp(SIGMA, KINK, 0.002)
     tilt = np.deg2rad(2.0) * np.sin(2.0 * np.pi * 1.5 * SIGMA)
@@ -57,9 +58,10 @@ def test_a_jump_in_turn_rate_is_found_where_it_is():
     assert len(k) == 1
     assert abs(k.center[0] - KINK) < 1e-3
     assert 0.5e-3 < k.width[0] < 5e-3
-    # also through sensor-like noise smoothed away beforehand? the rate of a noisy sample path is dominated by
-    # the noise; kinks are looked for on the low-passed, resampled demonstration, as the skill does
+    # a rate that changes smoothly (turning and a wobble, no jump) has none
     assert len(detect_kinks(SIGMA, _rate(smooth()), 30)) == 0
+    # below 20 basis functions none are allowed
+    assert len(detect_kinks(SIGMA, _rate(kinked()), 15)) == 0
 
 
 def test_no_kinks_found_means_the_plain_primitive_bit_for_bit():
@@ -140,3 +142,10 @@ def test_a_bad_rate_is_refused():
         detect_kinks(SIGMA, np.full((len(SIGMA), 3), np.nan), 30)
     with pytest.raises(ValueError, match="rate"):
         detect_kinks(SIGMA, np.zeros((10, 3)), 30)
+
+
+def test_a_bad_grid_or_basis_count_is_refused():
+    with pytest.raises(ValueError, match="n_basis"):
+        detect_kinks(SIGMA, _rate(smooth()), 1)
+    with pytest.raises(ValueError, match="u: expected a uniform grid"):
+        detect_kinks(SIGMA ** 2, _rate(smooth()), 30)

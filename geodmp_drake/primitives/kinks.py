@@ -32,6 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import erf
 
+from .validation import check_grid
+
 __all__ = ["Kinks", "detect_kinks", "NO_KINKS"]
 
 # A jump in rate counts as a kink when it is this many times the median rate difference along the motion ...
@@ -109,7 +111,9 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
     functions, and below 20 of them every Gaussian is needed for the rest of the motion), the strongest first, at
     least a basis spacing apart; none when the rate changes smoothly at the basis resolution.
     """
-    u = np.asarray(u, dtype=float)
+    if int(n_basis) != n_basis or n_basis < 2:
+        raise ValueError(f"n_basis: expected an integer >= 2, got {n_basis}")
+    u = check_grid(u, "u", 2)
     rate = np.asarray(rate, dtype=float)
     if rate.ndim == 1:
         rate = rate[:, None]
@@ -128,7 +132,7 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
     if not threshold > 0.0:
         return NO_KINKS
     sep = int(round(spacing / du))
-    centers, widths = [], []
+    centers = []
     for i in np.argsort(-jump, kind="stable"):
         if jump[i] < threshold or len(centers) >= max_kinks:
             break
