@@ -109,7 +109,9 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
 
     At most ``max_kinks`` (default ``(n_basis - 10) // 10``: each kink takes one of the ``n_basis`` basis
     functions, and below 20 of them every Gaussian is needed for the rest of the motion), the strongest first, at
-    least a basis spacing apart; none when the rate changes smoothly at the basis resolution.
+    least a basis spacing apart and from either end (where a motion starting or stopping changes its rate fast: that
+    is the end's business, the convergence blend's at the goal, not a junction between two parts of the motion);
+    none when the rate changes smoothly at the basis resolution.
     """
     if int(n_basis) != n_basis or n_basis < 2:
         raise ValueError(f"n_basis: expected an integer >= 2, got {n_basis}")
@@ -136,8 +138,8 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
     for i in np.argsort(-jump, kind="stable"):
         if jump[i] < threshold or len(centers) >= max_kinks:
             break
-        if any(abs(k[i] - j) < sep for j in centers):
-            continue
+        if k[i] < sep or k[i] > len(u) - 1 - sep or any(abs(k[i] - j) < sep for j in centers):
+            continue  # within a basis spacing of an end (where the motion starts or stops), or of a kink found
         centers.append(int(k[i]))
     out_c, out_w = [], []
     for j in centers:
