@@ -57,7 +57,7 @@ def test_a_jump_in_turn_rate_is_found_where_it_is():
     k = detect_kinks(SIGMA, _rate(kinked()), 30)
     assert len(k) == 1
     assert abs(k.center[0] - KINK) < 1e-3
-    assert 0.5e-3 < k.width[0] < 5e-3
+    assert k.width[0] == pytest.approx(0.25 / 29)  # the demonstrated ramp is narrower: the floor holds
     # a rate that changes smoothly (turning and a wobble, no jump) has none
     assert len(detect_kinks(SIGMA, _rate(smooth()), 30)) == 0
     # below 20 basis functions none are allowed

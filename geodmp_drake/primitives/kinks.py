@@ -12,8 +12,11 @@ mean rate just after and just before each sample, over a window of an eighth of 
 its median along the motion (how fast the rate changes anyway: smooth turning, wobble, noise) and with the
 motion's typical rate.  A smooth change of rate gives a difference proportional to the window; a jump gives the
 jump itself whatever the window, so a jump stands out by a large factor where a smooth change does not.  Each kink
-found gets a centre and a width: the ramp ``J Phi((u - c) / w)`` (``Phi`` the normal CDF) fitted to the rate
-around it.
+found gets a centre, from the ramp ``J Phi((u - c) / w)`` (``Phi`` the normal CDF) fitted to the rate around
+it, and a width of at least a quarter of the basis spacing: the low-passed demonstration's ramp is narrower still,
+and a command that follows it that closely turned the tool fast enough at the chamfer's junctions for the Drake
+run's measured tool speed to ripple by more than the feed tolerance (the wider column keeps nearly all of the fit's
+gain; the README has the numbers).
 
 :class:`Kinks` turns each into one extra column of the forcing term's design: the forcing target of that ramp
 itself, ``d/du + alpha_z`` applied to ``Phi((u - c) / w)``, i.e. ``N(u; c, w) + alpha_z Phi((u - c) / w)`` (``N`` the
@@ -40,6 +43,8 @@ __all__ = ["Kinks", "detect_kinks", "NO_KINKS"]
 KINK_RATIO = 8.0
 # ... and at least this fraction of the motion's typical (95th percentile) rate.
 KINK_FRACTION = 0.25
+# The width of a kink's column, as a fraction of the basis spacing (see detect_kinks).
+KINK_WIDTH = 0.25
 
 
 @dataclass(frozen=True)
@@ -111,7 +116,8 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
     functions, and below 20 of them every Gaussian is needed for the rest of the motion), the strongest first, at
     least a basis spacing apart and from either end (where a motion starting or stopping changes its rate fast: that
     is the end's business, the convergence blend's at the goal, not a junction between two parts of the motion);
-    none when the rate changes smoothly at the basis resolution.
+    none when the rate changes smoothly at the basis resolution.  Widths: the fitted ramp's, but at least
+    ``KINK_WIDTH`` x the basis spacing.
     """
     if int(n_basis) != n_basis or n_basis < 2:
         raise ValueError(f"n_basis: expected an integer >= 2, got {n_basis}")
@@ -158,6 +164,6 @@ def detect_kinks(u: np.ndarray, rate: np.ndarray, n_basis: int, alpha_z: float =
         if not _ramp_fit(uu, rr, c, w) <= r[i, m]:
             c, w = float(cs[i]), float(du * np.exp(lw[m]))
         out_c.append(c)
-        out_w.append(w)
+        out_w.append(max(w, KINK_WIDTH * spacing))
     order = np.argsort(out_c)
     return Kinks(np.asarray(out_c)[order], np.asarray(out_w)[order], alpha_z)
