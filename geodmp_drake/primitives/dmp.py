@@ -25,6 +25,8 @@ inverse of that integrator (:func:`euler_targets`,
 sample for sample, and the rollout's error is the forcing term's fit residual alone.  Central differences, the
 textbook choice, differ from what semi-implicit Euler integrates by a second difference per step; on a recording
 with sensor noise that mismatch, not the basis, was what limited the fit (see the README).
+
+One module over 300 lines: the steps, their rollouts and their exact inverses belong together.
 """
 from __future__ import annotations
 
@@ -91,8 +93,8 @@ class AxisScaling:
 class ForcingTerm:
     """``f(u) = x(u) Psi(u) W``: fit from a target on a grid, evaluated on any grid (without the scaling).
 
-    With ``kinks`` (:class:`~.kinks.Kinks`, two columns each) the design is ``x(u) [Psi(u), F(u)]`` and ``weights``
-    holds the Gaussians' rows first, then the kink features' (``n_basis`` = the Gaussians alone).
+    With ``kinks`` (:class:`~.kinks.Kinks`, one column each) the design is ``x(u) [Psi(u), F(u)]`` and ``weights``
+    holds the Gaussians' rows first, then the kinks' (``n_basis`` = the Gaussians alone).
     """
 
     def __init__(self, n_basis: int, alpha_x: float, ridge: float = 1e-10, overlap: float = DEFAULT_OVERLAP,
@@ -111,13 +113,8 @@ class ForcingTerm:
         x = phase_variable(u, self.alpha_x)
         if self.kinks is None:
             self.weights = self.basis.fit(u, x, target, self.ridge)
-            return self
-        a = self._design(u) * x[:, None]
-        ata = a.T @ a
-        # the ridge scaled by the Gaussians' block alone, as without kinks (a kink column is far larger)
-        n = self.basis.n_basis
-        lam = self.ridge * max(float(np.trace(ata[:n, :n])), 1e-300)
-        self.weights = np.linalg.solve(ata + lam * np.eye(len(ata)), a.T @ np.asarray(target, dtype=float))
+        else:
+            self.weights = self.kinks.fit(self._design(u) * x[:, None], target, self.basis.n_basis, self.ridge)
         return self
 
     def __call__(self, u: np.ndarray) -> np.ndarray:

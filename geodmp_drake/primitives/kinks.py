@@ -75,6 +75,13 @@ class Kinks:
     def n_features(self) -> int:
         return len(self.center)
 
+    def fit(self, design: np.ndarray, target, n_gaussians: int, ridge: float) -> np.ndarray:
+        """Least-squares weights of ``design`` (Gaussians' columns first, then these kinks'), the ridge scaled by
+        the Gaussians' block alone, as without kinks (a kink column is far larger than a Gaussian)."""
+        ata = design.T @ design
+        lam = ridge * max(float(np.trace(ata[:n_gaussians, :n_gaussians])), 1e-300)
+        return np.linalg.solve(ata + lam * np.eye(len(ata)), design.T @ np.asarray(target, dtype=float))
+
     def features(self, u) -> np.ndarray:
         """The ramps' forcing columns (len(u), K) at ``u``: ``N(u; c, w) + alpha_z Phi((u - c) / w)``."""
         u = np.atleast_1d(np.asarray(u, dtype=float))
