@@ -21,6 +21,7 @@ desired force of 0 means full 6-D pose control (free-space motion, the approach)
 
 :class:`ImpedanceLaw` takes the robot's dynamics (M, C v, tau_g, the TCP Jacobian and Jdot v, the TCP pose) as
 arrays; :class:`geodmp_drake.systems.impedance_controller.CartesianImpedanceController` evaluates them on the plant.
+The arithmetic runs in one compiled function, :func:`geodmp_drake.impedance_kernel.impedance_torque`.
 
 Tuning: the defaults suit the pen's burr on the rigid chamfer; the flat disc on the panel needs a stiffer contact
 estimate and the scenario's approach without preload (``diagrams/surface.yaml`` gives the values and why).
