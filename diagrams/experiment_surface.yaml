@@ -13,6 +13,11 @@ n_basis: 30
 tool: disc
 workpiece: panel
 workpiece_position: [0.55, 0.0, -0.10]
+# The arm's posture seed: the panel's nominal posture (geodmp_drake/station.py, Q_NOMINAL_PANEL) with joint 3 turned
+# -0.6 rad. With the nominal one, the raster past the edges takes pass a10 of demonstration seeds 1 and 2 close to a
+# wrist singularity (joint 5 steps 0.25-0.33 rad between IK samples 6 mm apart); with this one the largest step over
+# seeds 0-2 and every pass is 0.10 rad.
+q_nominal: [0.3393, 1.4707, -1.2611, -1.2446, -2.1845, -1.1257, -0.6010]
 feed_rate: 0.02
 gains:
   contact_stiffness: 5.0e4
