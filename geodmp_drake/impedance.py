@@ -145,13 +145,6 @@ class ImpedanceLaw:
             np.asarray(joint_damping, dtype=float), self.limits)
         self._zero3 = np.zeros(3)
 
-    def force_integral(self, f_int: float, f_des: float, f_meas: float, w: float) -> float:
-        """Next clamped integral of the force error: it runs in force mode while in contact, holds in force mode
-        without contact, and bleeds towards 0 (time constant 0.1 s) out of force mode."""
-        g = self.gains
-        return float(kernel.force_integral(float(f_int), float(f_des), float(f_meas), float(w), self.period,
-                                           g.force_integral_gain, g.force_integral_limit, g.contact_threshold))
-
     def torque(self, q, v, M, Cv, tau_g, J_W, Jdot_v_W, X_WT, pose_des, V_des, A_des, f_des: float, f_meas: float,
                f_int: float, q_nom, f_rate: float = 0.0, tangent: np.ndarray | None = None):
         """Joint torques (n,) and the next force integral.

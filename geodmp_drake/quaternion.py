@@ -230,7 +230,7 @@ def to_rotation_vector(q: np.ndarray) -> np.ndarray:
 
 
 def to_matrix(q: np.ndarray) -> np.ndarray:
-    """3x3 rotation matrix of one quaternion ``(4,)`` (normalized here; no other validation: a controller's hot path,
+    """3x3 rotation matrix of one quaternion ``(4,)`` (normalized here; no other validation: the systems' hot paths,
     in scalar Python arithmetic)."""
     w, x, y, z = np.asarray(q, dtype=float).tolist()  # Python floats: scalar math on numpy scalars is slower
     norm = math.sqrt(w * w + x * x + y * y + z * z) or math.nan  # a zero quaternion gives NaNs, as 0/0 in numpy
@@ -244,7 +244,8 @@ def to_matrix(q: np.ndarray) -> np.ndarray:
 
 def matrix_to_rotation_vector(R: np.ndarray) -> tuple[float, float, float]:
     """Rotation vector (axis * angle, angle in [0, pi]) of one rotation matrix ``R``, as three Python floats (a
-    controller's hot path builds its own array); accurate through the half turn."""
+    caller builds its own array); accurate through the half turn.  The impedance law's compiled kernel has its own
+    copy (:mod:`geodmp_drake.impedance_kernel`), tested against this one."""
     R = np.asarray(R, dtype=float)
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
     cos_angle = min(max(0.5 * (r00 + r11 + r22 - 1.0), -1.0), 1.0)
