@@ -16,6 +16,7 @@ push -> the plant's applied spatial forces (beside a scenario's scheduled push, 
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -181,7 +182,7 @@ def add_removal_view(builder, meshcat: Meshcat, sink, period: float = REMOVAL_VI
 
 
 def add_live_controls(builder, meshcat: Meshcat, station, *, feed_rate: float, phase, force, tangent,
-                      period: float = 0.05) -> LiveControls:
+                      period: float = 0.05, announce=functools.partial(print, flush=True)) -> LiveControls:
     """Add :class:`LiveControls` and wire them (see the module docstring); returns the controls system, whose
     ``controls`` output is what a log of the operator's changes should record.
 
@@ -189,8 +190,10 @@ def add_live_controls(builder, meshcat: Meshcat, station, *, feed_rate: float, p
     force : ``(output, input)``: the connected pair force RBF ``force`` -> approach ``reference_force``; the scaled
         force is inserted between them.
     tangent : the AL-DMP's ``tangent`` output (the push acts against it).
+    announce : told each button's effect as the run sees it (printed at once by default; None: silent).
     """
-    controls = builder.AddNamedSystem("live_controls", LiveControls(meshcat, feed_rate, period=period))
+    controls = builder.AddNamedSystem("live_controls", LiveControls(meshcat, feed_rate, period=period,
+                                                                           announce=announce))
     builder.Connect(controls.GetOutputPort("rate_scale"), phase.GetInputPort("rate_scale"))
     src, dst = force
     builder.Disconnect(src, dst)

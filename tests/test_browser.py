@@ -34,7 +34,7 @@ pytestmark = pytest.mark.drake
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = """\
 demonstration: synthetic_chamfer
-duration: 3.0
+duration: 5.0
 plant_config: {time_step: 0.001, contact_model: hydroelastic_with_fallback, discrete_contact_approximation: lagged,
                use_sampled_output_ports: false}
 removal: {enabled: true}
@@ -141,10 +141,14 @@ def test_live_run_and_replay_render_in_chromium(browser, tmp_path):
     try:
         url = _wait_for(lines, "live view at", 120, seen).split("live view at ")[1].split(";")[0].split(" ")[0]
         page = browser.open_meshcat(url, timeout=120)  # the scene arrives when the run starts
-        press_button(page, PAUSE_BUTTON)  # at once: the run may be short on a fast machine
-        page.wait_for_timeout(600)
+        # Each press waits for the run to report the one before: two clicks within one poll would cancel out,
+        # and the page may open late in the run on a loaded machine.
         press_button(page, PAUSE_BUTTON)
+        _wait_for(lines, "live controls: phase paused", 60, seen)
+        press_button(page, PAUSE_BUTTON)
+        _wait_for(lines, "live controls: phase resumed", 60, seen)
         press_button(page, PUSH_BUTTON)  # 5 N against the feed for 0.5 s
+        _wait_for(lines, "live controls: push of 5 N", 60, seen)
         _wait_for(lines, "still serving", 180, seen)
         assert proc.poll() is None, "the program ended with the run"
         with urllib.request.urlopen(url, timeout=10) as reply:

@@ -199,3 +199,14 @@ def test_phase_rate_scale_pauses_and_scales_the_phase():
     assert r == 0.0 and s == held
     s, r, _ = integ.step(s, r, 0.0, 0.01, rate_scale=1.0)
     assert r == pytest.approx(0.005) and s > held  # resumes at the acceleration limit
+
+
+def test_live_controls_refuse_bad_input(meshcat):
+    from geodmp_drake.systems.live_controls import LiveControls
+
+    with pytest.raises(ValueError, match="meshcat: expected a pydrake Meshcat"):
+        LiveControls(None, 0.02)
+    with pytest.raises(ValueError, match="feed_rate: expected a finite value > 0, got nan"):
+        LiveControls(meshcat, float("nan"))
+    with pytest.raises(ValueError, match="announce: expected a callable taking one line or None, got str"):
+        LiveControls(meshcat, 0.02, announce="print")

@@ -33,7 +33,8 @@ class LiveControls(LeafSystem):
     force on top of the scenario's ``force_scale``) and push force [N] (0-30).  Buttons: push the tool for
     ``push_duration`` seconds against the feed; pause / resume the phase (each click toggles; key ``P`` too).
     Clicks count from the construction of this system (one system per run: a click made while the diagram is
-    still being built or initialized acts at the first poll).
+    still being built or initialized acts at the first poll).  ``announce`` (a callable taking one line, or None)
+    is told each button's effect when the poll sees it (``phase paused at t = 2.25 s``, ``push of 5 N ...``).
 
     Output ports (state ports, updated at ``period``)
         rate_scale (1): feed-rate slider / ``feed_rate``, 0 while paused (for GeodesicPhase's ``rate_scale``).
@@ -41,10 +42,14 @@ class LiveControls(LeafSystem):
         controls (4): ``CONTROL_COLUMNS``: feed rate [m/s], force scale, push [N], paused (0/1), for the log.
     """
 
-    def __init__(self, meshcat: Meshcat, feed_rate: float, *, period: float = 0.05, push_duration: float = 0.5):
+    def __init__(self, meshcat: Meshcat, feed_rate: float, *, period: float = 0.05, push_duration: float = 0.5,
+                 announce=None):
         super().__init__()
         if not isinstance(meshcat, Meshcat):
             raise ValueError(f"meshcat: expected a pydrake Meshcat, got {type(meshcat).__name__}")
+        if announce is not None and not callable(announce):
+            raise ValueError(f"announce: expected a callable taking one line or None, got {type(announce).__name__}")
+        self._announce = announce
         for name, v in (("feed_rate", feed_rate), ("period", period), ("push_duration", push_duration)):
             if not np.isfinite(v) or v <= 0.0:
                 raise ValueError(f"{name}: expected a finite value > 0, got {v}")
@@ -81,14 +86,21 @@ class LiveControls(LeafSystem):
         pause_clicks = self._mc.GetButtonClicks(PAUSE_BUTTON)
         if (pause_clicks - pause_seen) % 2 == 1:
             paused = not paused
+            self._say(f"phase {'paused' if paused else 'resumed'} at t = {t:.2f} s")
         if push_clicks > push_seen:
             push_until = t + self._push_duration
         push = self._mc.GetSliderValue(PUSH_SLIDER) if t < push_until else 0.0
+        if push_clicks > push_seen:
+            self._say(f"push of {push:g} N against the feed at t = {t:.2f} s for {self._push_duration:g} s")
         state.get_mutable_vector(self._rate).SetAtIndex(0, 0.0 if paused else feed / self._feed0)
         state.get_mutable_vector(self._force).SetAtIndex(0, force)
         state.get_mutable_vector(self._push).SetAtIndex(0, push)
         state.get_mutable_vector(self._controls).SetFromVector([feed, force, push, float(paused)])
         state.get_mutable_vector(self._book).SetFromVector([push_until, push_clicks, pause_clicks])
+
+    def _say(self, line: str) -> None:
+        if self._announce is not None:
+            self._announce(f"live controls: {line}")
 
 
 class ScaledForce(LeafSystem):
