@@ -146,6 +146,21 @@ def test_tool_tip_is_compliant_hydroelastic(tool, modulus):
     assert props.GetProperty("material", "coulomb_friction").dynamic_friction() == pytest.approx(0.3)
 
 
+
+def test_burr_contact_mesh_is_round_enough_to_cut_with_its_side():
+    """The chamfer experiment's burr cuts with its side at the spindle's surface speed: its compliant mesh must be
+    a cylinder, not a bar (at the pen's 3 mm hint it was a heptagon, flats at 0.90 r; removal 26 % slow)."""
+    builder = DiagramBuilder()
+    station = add_grinding_station(builder, "burr", "edge")
+    (gid,) = station.plant.GetCollisionGeometriesForBody(station.tcp_frame.body())
+    mesh = station.scene_graph.model_inspector().maybe_get_hydroelastic_mesh(gid)
+    v = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
+    r = np.hypot(v[:, 0], v[:, 1])
+    assert r.max() == pytest.approx(0.003)
+    rim = (r > 0.999 * r.max()) & (np.abs(v[:, 2] - v[:, 2].max()) < 1e-9)
+    assert np.cos(np.pi / rim.sum()) >= 0.98, f"{rim.sum()} vertices around the burr"
+
+
 # ---------------------------------------------------------------------------------------------------- workpiece
 
 def _generator(name: str = "generate_chamfer_workpiece"):
