@@ -153,6 +153,9 @@ def test_live_run_and_replay_render_in_chromium(browser, tmp_path):
         assert proc.poll() is None, "the program ended with the run"
         with urllib.request.urlopen(url, timeout=10) as reply:
             assert reply.status == 200
+        # The recording published at the end autoplays: hold it at the run's end, or the robot moves between the
+        # screenshots that find each object.
+        seek_replay(page, 1.0)
         live = _check_scene(page, "live page after the run", tmp_path / "live.png")
         page.get_by_text("Open Controls").click()
         page.get_by_text(STOP_BUTTON).click()  # a real click on the page's button
