@@ -10,6 +10,9 @@ every run (``os.getloadavg()``) and the ratios (same process, same round) matter
   approach, path at the scenario feed rate (phase stopping on), settle (``--quick``: ``simulate(gd, 4.0)``).  The
   wall time is ``SimulationResult.wall`` (``Simulator.AdvanceTo`` and the logs' conversion to arrays, which
   includes summarizing the per-step contact log, ``geodmp_drake.contact_log``); the build time is timed separately.
+* ``full_removal``: the same with material removal on (``removal: {enabled: true}``: the ``MaterialRemoval``
+  system on the chamfer's cross-sections every control period); ``full_removal / full`` is what removal adds to the
+  full diagram's per-step cost (target <= 1.3).
 * ``baseline``: the same station (``add_grinding_station(builder, "pen", "chamfer", scenario.workpiece_position,
   config=scenario.plant_config)``: 1 ms discrete plant, hydroelastic with fallback, lagged) driven by Drake's C++
   ``InverseDynamicsController`` (controller plant ``make_station_plant("pen", "none")``: 7 dofs, tool welded;
@@ -39,6 +42,7 @@ Per-step cost = wall / (simulated / plant time step) in us per 1 ms plant step.
 """
 from __future__ import annotations
 
+import dataclasses as dc
 import gc
 import os
 import sys
@@ -75,6 +79,7 @@ PROBE_PERIOD = 0.1  # [s] contact probes of the timed baseline runs
 QUICK_DURATION = 4.0  # [s] simulated in --quick
 RTF_TARGET = 2.0
 RATIO_TARGET = 1.3  # full / baseline_matched per-step cost
+REMOVAL_TARGET = 1.3  # full_removal / full per-step cost
 # name -> (press depth [m], workpiece); every one tracks the same skill execution with the same controller
 BASELINES = {"baseline": (PRESS_DEPTH, "chamfer"), "baseline_matched": (MATCHED_DEPTH, "chamfer"),
              "no_contact": (PRESS_DEPTH, "none")}  # baseline_matched's kp: calibrate_kp()
@@ -309,6 +314,31 @@ def calibrate_kp(scenario: Scenario, skill, gd0, target: float, span: float) -> 
 
 # ------------------------------------------------------------------------------------------------------ main
 
+def run_full(config: str, scenario: Scenario, skill, rnd: int, quick: bool) -> dict:
+    """One timed run of the full diagram of ``scenario``: wall and thread CPU time, contact and tracking."""
+    la = loadavg()
+    gc.collect()
+    t0 = time.perf_counter()
+    gd = build_grinding_diagram(scenario, skill)
+    build_s = time.perf_counter() - t0
+    res = simulate(gd, QUICK_DURATION) if quick else simulate(gd)
+    span = res.simulated
+    row = {"round": rnd, "config": config, "load_avg": la, "build_s": build_s, "simulated_s": span,
+           "wall_s": res.wall, "cpu_s": res.cpu}
+    try:
+        m = grinding_metrics(res, gd)
+        row["contact_fraction_grinding"] = m["contact_fraction"]
+        row["path_completed"] = m["path_completed"]
+        row["force_rms_error_N"] = m["force_rms_error_N"]
+    except ValueError:
+        row["contact_fraction_grinding"] = None
+    lc = res.logs["contact"]
+    row["contact"] = contact_stats(res.logs["t_contact"], lc[:, 4], lc[:, 0], gd.grinding_start, span)
+    if "material_removal" in gd.systems:
+        row["removed_volume_mm3"] = 1e9 * float(gd.systems["material_removal"].sink.volume.sum())
+    return row
+
+
 def main(argv=None) -> int:
     ap = C.parser(__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=None, help="interleaved rounds (default 3, quick 2; at least 2)")
@@ -350,29 +380,15 @@ def main(argv=None) -> int:
         run_baseline(build_baseline(scenario, traj, path["q"][0], kps[name], workpiece=wp), 0.3, probe=False)
     print(f"  setup done ({clock():.0f} s)", flush=True)
 
+    grinding = dc.replace(scenario, removal=dc.replace(scenario.removal, enabled=True))
+    simulate(build_grinding_diagram(grinding, skill), 0.3)  # its warm-up
     runs = []
     for rnd in range(repeats):
-        # full Python stack
-        la = loadavg()
-        gc.collect()
-        t0 = time.perf_counter()
-        gd = build_grinding_diagram(scenario, skill)
-        build_s = time.perf_counter() - t0
-        res = simulate(gd, QUICK_DURATION) if args.quick else simulate(gd)
-        span = res.simulated
-        full = {"round": rnd, "config": "full", "load_avg": la, "build_s": build_s, "simulated_s": span,
-                "wall_s": res.wall, "cpu_s": res.cpu}
-        try:
-            m = grinding_metrics(res, gd)
-            full["contact_fraction_grinding"] = m["contact_fraction"]
-            full["path_completed"] = m["path_completed"]
-            full["force_rms_error_N"] = m["force_rms_error_N"]
-        except ValueError:
-            full["contact_fraction_grinding"] = None
-        lc = res.logs["contact"]
-        full["contact"] = contact_stats(res.logs["t_contact"], lc[:, 4], lc[:, 0], gd.grinding_start, span)
-        runs.append(full)
-        del res, gd
+        # full Python stack, without and with material removal (which goes first alternates between rounds)
+        fulls = (("full", scenario), ("full_removal", grinding))
+        for config, sc in fulls if rnd % 2 == 0 else fulls[::-1]:
+            runs.append(run_full(config, sc, skill, rnd, args.quick))
+        span = next(r["simulated_s"] for r in runs if r["round"] == rnd and r["config"] == "full")
         # C++-only baselines over the same simulated span
         for name, (depth, wp) in BASELINES.items():
             traj, _, path = trajs[depth]
@@ -400,7 +416,7 @@ def main(argv=None) -> int:
         vals = [r[key] for r in runs if r["config"] == config and r.get(key) is not None]
         return float(np.median(vals)) if vals else None
 
-    configs = ["full", *BASELINES]
+    configs = ["full", "full_removal", *BASELINES]
     summary = []
     for config in configs:
         rs = [r for r in runs if r["config"] == config]
@@ -425,6 +441,8 @@ def main(argv=None) -> int:
 
     ratios = {
         "full_over_baseline_per_step": per_round("full", "baseline"),
+        "full_removal_over_full_per_step": per_round("full_removal", "full"),
+        "full_removal_over_full_per_step_cpu": per_round("full_removal", "full", "cpu_us_per_step"),
         "full_over_baseline_matched_per_step": per_round("full", "baseline_matched"),
         "baseline_over_no_contact_per_step": per_round("baseline", "no_contact"),
         # the same ratios on thread CPU time (time.thread_time over the same spans): what each run cost this
@@ -471,6 +489,10 @@ def main(argv=None) -> int:
     print(f"  target full / baseline_matched <= {RATIO_TARGET:g}: {'met' if rm <= RATIO_TARGET else 'NOT met'} "
           f"({rm:.2f}x; baseline_matched kp {calibration['kp']:.0f}: {calibration['force_at_kp_N']:.2f} N, "
           f"target {calibration['target_force_N']:.2f} N)")
+    rr, rrc = ratios["full_removal_over_full_per_step"], ratios["full_removal_over_full_per_step_cpu"]
+    print(f"  removal adds (full_removal / full, target <= {REMOVAL_TARGET:g}): {rrc['median']:.2f}x on CPU time "
+          f"(rounds {[round(v, 2) for v in rrc['rounds']]}), {rr['median']:.2f}x wall: "
+          f"{'met' if rrc['median'] <= REMOVAL_TARGET else 'NOT met'}")
     print(f"  full RTF {by['full']['rtf']:.2f} (target >= {RTF_TARGET:g}: "
           f"{'met' if by['full']['rtf'] >= RTF_TARGET else 'NOT met'}); build {by['full']['build_s']:.2f} s "
           f"(skill fit {fit_s:.3f} s, baseline IK of {path0['poses']} poses {trajs[PRESS_DEPTH][1]:.1f} s)")
@@ -512,13 +534,17 @@ def main(argv=None) -> int:
                     "full_over_baseline_matched_le_1.3": {
                         "ratio": ratios["full_over_baseline_matched_per_step"]["median"],
                         "met": ratios["full_over_baseline_matched_per_step"]["median"] <= RATIO_TARGET},
+                    "full_removal_over_full_le_1.3_cpu": {
+                        "ratio": ratios["full_removal_over_full_per_step_cpu"]["median"],
+                        "met": ratios["full_removal_over_full_per_step_cpu"]["median"] <= REMOVAL_TARGET},
                     "full_over_baseline_matched_le_1.3_cpu": {
                         "ratio": ratios["full_over_baseline_matched_per_step_cpu"]["median"],
                         "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET}},
         "baseline_diagnostics": diagnostics,
         "runs": runs,
         "notes": [
-            "Interleaved rounds (full, baseline, baseline_matched, no_contact) in one process after an untimed "
+            "Interleaved rounds (full and full_removal, alternating which goes first, then baseline, "
+            "baseline_matched, no_contact) in one process after an untimed "
             "warm-up; "
             "medians. Ratios of per-step cost are taken within each round, then the median.",
             "Wall = Simulator.AdvanceTo (simulate()'s own timer for the full diagram, which also covers the logs' "

@@ -64,6 +64,9 @@ def test_simulation_speed_quick(tmp_path):
         assert key in data, key
     # Timing is reported, not asserted (noisy machines); the runs must have simulated and kept contact.
     assert all(r["simulated_s"] > 0 for r in data["runs"])
+    removal = [r for r in data["runs"] if r["config"] == "full_removal"]
+    assert removal and all(r["removed_volume_mm3"] > 0.0 for r in removal)
+    assert "full_removal_over_full_le_1.3_cpu" in data["targets"]
 
 
 def test_surface_encoding_quick(tmp_path):
