@@ -24,6 +24,7 @@ from scipy.ndimage import gaussian_filter1d
 
 from . import quaternion as quat
 from .phase import pose_path_length
+from .reversals import find_reversals, reversal_weight
 from .validation import finite_array
 
 __all__ = ["Demonstration", "LengthSamples", "read_csv", "write_csv", "smooth", "smoothing_for_speed",
@@ -268,10 +269,12 @@ class LengthSamples:
     geodesic_length: float
     length_scale: float
     duration: float
+    reversals: tuple = ()
 
 
 def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_scale: float = 0.1,
-                       pause_fraction: float = 0.05, speed_floor: float = 0.0) -> LengthSamples:
+                       pause_fraction: float = 0.05, speed_floor: float = 0.0,
+                       reversal_floor: float = 0.0) -> LengthSamples:
     """Resample ``demo`` at ``n_samples`` equal steps of pose-path length (see :mod:`geodmp_drake.phase`).
 
     Pauses are removed first: samples whose pose speed is below ``pause_fraction`` times the median moving
@@ -279,6 +282,11 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     Position and force are interpolated linearly in length, orientation by slerp, and the result is smoothed
     over a few samples in length so the second derivatives the primitives learn from are not polluted by the
     corners of the interpolation.  Smooth noisy recordings with :func:`smooth` first.
+
+    ``speed_floor`` adds a time term to the metric everywhere, ``reversal_floor`` only at the reversals of the
+    motion (:func:`~geodmp_drake.reversals.find_reversals`, weighted by their window; ``reversals`` lists them):
+    ``ds^2 = |dp|^2 + l^2 dtheta^2 + (c dt)^2``, ``c`` the larger of the two times the median moving speed.  With
+    neither (or no reversal found) the phase is the pure pose-path length, bit for bit.
 
     Raises ``ValueError`` if the path has zero length.
     """
@@ -290,6 +298,8 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
         raise ValueError(f"pause_fraction: expected a value in [0, 1), got {pause_fraction}")
     if not np.isfinite(speed_floor) or speed_floor < 0.0:
         raise ValueError(f"speed_floor: expected a finite fraction >= 0, got {speed_floor}")
+    if not np.isfinite(reversal_floor) or reversal_floor < 0.0:
+        raise ValueError(f"reversal_floor: expected a finite fraction >= 0, got {reversal_floor}")
     n_samples = int(n_samples)
     p, q, f, t = demo.position, demo.quaternion, demo.force, demo.t
     ds = np.diff(pose_path_length(p, q, length_scale))
@@ -303,14 +313,16 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     step_keep = speed > threshold
     # Both end samples are kept, so a motion that slows to rest still ends at its last pose (and time); the
     # length is that of the kept polyline, so dropped slow steps are bridged by their chord, not lost.
+    found = tuple(find_reversals(t, p)) if reversal_floor > 0.0 and moving.any() else ()
     keep = np.concatenate([[True], step_keep])
     keep[-1] = True
     p, q, f, t = p[keep], q[keep], f[keep], t[keep]
     s = pose_path_length(p, q, length_scale)
-    if speed_floor > 0.0 and moving.any():
-        # A time term in the metric: ds^2 = |dp|^2 + l^2 dtheta^2 + (c dt)^2 with c = speed_floor x the median
+    if (speed_floor > 0.0 or found) and moving.any():
+        # A time term in the metric: ds^2 = |dp|^2 + l^2 dtheta^2 + (c dt)^2 with c = the floor x the median
         # moving speed.  A bridged pause counts one median sample step of time, not its duration.
-        c = speed_floor * float(np.median(speed[moving]))
+        w = reversal_weight(t, found)
+        c = float(np.median(speed[moving])) * np.maximum(speed_floor, reversal_floor * 0.5 * (w[1:] + w[:-1]))
         dt = np.minimum(np.diff(t), float(np.median(np.diff(demo.t))))
         s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(s), c * dt))])
     if s[-1] <= 0.0:
@@ -334,4 +346,4 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     geo = float(quat.distance(q[1:], q[:-1]).sum())
     return LengthSamples(sigma=sigma, position=pos, quaternion=qs, force=fs, t=ts, length=float(s[-1]),
                          arc_length=arc, geodesic_length=geo, length_scale=float(length_scale),
-                         duration=demo.duration)
+                         duration=demo.duration, reversals=found)

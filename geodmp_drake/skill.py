@@ -40,6 +40,9 @@ class SkillConfig:
         (:func:`~geodmp_drake.demonstration.smoothing_for_speed`); None keeps ``smoothing`` whatever the speed.
     speed_floor : a time term ``(c dt)^2`` in the phase's metric, ``c`` = this fraction of the median moving speed
         (:func:`~geodmp_drake.demonstration.resample_by_length`); 0 is the pure pose-path length.
+    reversal_floor : the same time term only at the motion's reversals (:mod:`geodmp_drake.reversals`: the direction
+        of motion turns by more than 90 deg across a speed minimum), faded in and out over each one's window; where
+        none is found the phase is the pure pose-path length; :class:`GrindingSkill` only.
     converge : fraction of the path over which the end residual is blended out (0 disables).
     kinks : give jumps of the demonstrated turn rate (kinks in the orientation) one of the orientation primitive's
         ``n_basis`` basis functions each (:mod:`geodmp_drake.primitives.kinks`); none found = the plain primitive;
@@ -56,6 +59,7 @@ class SkillConfig:
     smoothing: float = 0.05
     smoothing_length: float | None = 0.005
     speed_floor: float = 0.0
+    reversal_floor: float = 1.0
     converge: float = 0.05
     synchronize: bool = True
     kinks: bool = True
@@ -80,6 +84,9 @@ class SkillConfig:
             raise ValueError(f"smoothing_length: expected a finite length > 0 m or None, got {self.smoothing_length}")
         if not np.isfinite(self.speed_floor) or self.speed_floor < 0.0:
             raise ValueError(f"speed_floor: expected a finite fraction >= 0, got {self.speed_floor}")
+        if not isinstance(self.reversal_floor, (int, float, np.floating, np.integer)) or isinstance(
+                self.reversal_floor, bool) or not np.isfinite(self.reversal_floor) or self.reversal_floor < 0.0:
+            raise ValueError(f"reversal_floor: expected a finite fraction >= 0, got {self.reversal_floor!r}")
         if not isinstance(self.synchronize, (bool, np.bool_)):
             raise ValueError(f"synchronize: expected True or False, got {self.synchronize!r}")
         if not isinstance(self.kinks, (bool, np.bool_)):
@@ -161,7 +168,7 @@ class GrindingSkill:
         c = self.config
         try:
             return resample_by_length(self.smoothed(demo), c.n_samples, length_scale=c.length_scale,
-                                      speed_floor=c.speed_floor)
+                                      speed_floor=c.speed_floor, reversal_floor=c.reversal_floor)
         except ValueError as exc:
             if name == "demo":
                 raise

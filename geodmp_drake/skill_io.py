@@ -10,6 +10,7 @@ import numpy as np
 
 from .demonstration import LengthSamples
 from .primitives import AlDmp, ForceRbf, GeoDmp
+from .reversals import Reversal
 
 __all__ = ["save_skill", "load_skill"]
 
@@ -29,6 +30,8 @@ def save_skill(skill, path) -> None:
     s = skill.samples
     for k in _SAMPLES:
         arrays[f"samples.{k}"] = getattr(s, k)
+    arrays["samples.reversals"] = np.array([[r.start, r.slow_start, r.at, r.slow_end, r.end, r.turn_deg]
+                                            for r in s.reversals], dtype=float).reshape(-1, 6)
     arrays["samples.scalars"] = np.array([s.length, s.arc_length, s.geodesic_length, s.length_scale, s.duration])
     np.savez(path, **arrays)
 
@@ -50,9 +53,10 @@ def load_skill(cls, path):
             raise ValueError(f"path: {str(path)!r} holds a {kind}, expected a {name} (load it with {kind}.load)")
         try:
             config = json.loads(str(data["config"]))
-            if name == "GrindingSkill":  # files written before the phase map / the kinks existed ran without them
-                config.setdefault("synchronize", False)
+            if name == "GrindingSkill":  # files written before the phase map / the kinks / the reversal term
+                config.setdefault("synchronize", False)  # existed were fitted without them
                 config.setdefault("kinks", False)
+            config.setdefault("reversal_floor", 0.0)
             skill = cls(**config)
             part = {p: {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith(p + ".")}
                     for p in ("position", "orientation", "force", "samples")}
@@ -65,7 +69,8 @@ def load_skill(cls, path):
             sc = part["samples"]["scalars"]
             skill.samples = LengthSamples(
                 *(part["samples"][k] for k in _SAMPLES), length=float(sc[0]), arc_length=float(sc[1]),
-                geodesic_length=float(sc[2]), length_scale=float(sc[3]), duration=float(sc[4]))
+                geodesic_length=float(sc[2]), length_scale=float(sc[3]), duration=float(sc[4]),
+                reversals=tuple(Reversal(*map(float, r)) for r in part["samples"].get("reversals", np.zeros((0, 6)))))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             # a truncated file, a foreign config or a corrupted field: say which file, not a bare KeyError
             raise ValueError(f"path: {str(path)!r} is not a complete {name}: {type(exc).__name__}: {exc}") from None
