@@ -257,6 +257,9 @@ class LengthSamples:
     arc_length : total translation arc length [m]; geodesic_length : total rotation angle [rad].
     length_scale : the metre-per-radian weight used.
     duration : demonstration duration [s] including pauses.
+    reversals : the reversals the metric's time term was added at (:mod:`geodmp_drake.reversals`).
+    pose_fraction : (M,) the share of the metric's step at ``sigma`` that is pose-path length, or None where the
+        metric is the pose-path length throughout.
     """
 
     sigma: np.ndarray
@@ -270,6 +273,7 @@ class LengthSamples:
     length_scale: float
     duration: float
     reversals: tuple = ()
+    pose_fraction: np.ndarray | None = None
 
 
 def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_scale: float = 0.1,
@@ -318,13 +322,17 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     keep[-1] = True
     p, q, f, t = p[keep], q[keep], f[keep], t[keep]
     s = pose_path_length(p, q, length_scale)
+    step_fraction = None
     if (speed_floor > 0.0 or found) and moving.any():
         # A time term in the metric: ds^2 = |dp|^2 + l^2 dtheta^2 + (c dt)^2 with c = the floor x the median
         # moving speed.  A bridged pause counts one median sample step of time, not its duration.
         w = reversal_weight(t, found)
         c = float(np.median(speed[moving])) * np.maximum(speed_floor, reversal_floor * 0.5 * (w[1:] + w[:-1]))
         dt = np.minimum(np.diff(t), float(np.median(np.diff(demo.t))))
-        s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(s), c * dt))])
+        ds_pose = np.diff(s)
+        ds_metric = np.hypot(ds_pose, c * dt)
+        s = np.concatenate([[0.0], np.cumsum(ds_metric)])
+        step_fraction = np.where(ds_metric > 0.0, ds_pose / np.where(ds_metric > 0.0, ds_metric, 1.0), 1.0)
     if s[-1] <= 0.0:
         raise ValueError("position/quaternion: expected a path that moves, got no moving samples")
     sigma_k = s / s[-1]
@@ -337,6 +345,9 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     qs = quat.slerp(q[idx], q[idx + 1], frac)
     fs = f[idx] + frac * (f[idx + 1] - f[idx])
     ts = t[idx] + frac * (t[idx + 1] - t[idx])
+    # how much of each metric step is pose-path length (1 without a time term): the execution bounds the tool's
+    # acceleration along the pose path with it (geodmp_drake.timing.rate_profile)
+    fraction = None if step_fraction is None else step_fraction[idx]
     # Light smoothing in length removes the kinks of piecewise-linear interpolation (width ~ one input step).
     width = max(1.0, 0.5 * n_samples / len(sigma_k))
     pos = _smooth_keep_ends(pos, width)
@@ -346,4 +357,4 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     geo = float(quat.distance(q[1:], q[:-1]).sum())
     return LengthSamples(sigma=sigma, position=pos, quaternion=qs, force=fs, t=ts, length=float(s[-1]),
                          arc_length=arc, geodesic_length=geo, length_scale=float(length_scale),
-                         duration=demo.duration, reversals=found)
+                         duration=demo.duration, reversals=found, pose_fraction=fraction)

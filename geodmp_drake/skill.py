@@ -206,16 +206,26 @@ class GrindingSkill:
                     max_acceleration: float) -> np.ndarray:
         """Times at which an execution at ``feed_rate`` reaches each ``sigma`` of ``rollout``."""
         return time_parametrize(rollout.sigma, rollout.translation_rate, rollout.rotation_rate, feed_rate,
-                                max_angular_rate, max_acceleration, self.samples.length)
+                                max_angular_rate, max_acceleration, self.samples.length,
+                                pose_fraction=self._pose_fraction(rollout))
 
     def phase_integrator(self, rollout: SkillRollout, feed_rate: float, max_angular_rate: float,
                          max_acceleration: float, stop_distance: float) -> PhaseIntegrator:
         """The online phase for ``rollout`` (see :class:`~geodmp_drake.timing.PhaseIntegrator`)."""
+        fraction = self._pose_fraction(rollout)
         profile = rate_profile(rollout.sigma, rollout.translation_rate, rollout.rotation_rate, feed_rate,
-                               max_angular_rate, max_acceleration, self.samples.length, start_at_rest=False)
+                               max_angular_rate, max_acceleration, self.samples.length, start_at_rest=False,
+                               pose_fraction=fraction)
         limit = phase_rate_limit(np.zeros(len(rollout.sigma)), rollout.rotation_rate, np.inf, max_angular_rate)
         return PhaseIntegrator(rollout.sigma, profile, max_acceleration / self.samples.length, stop_distance,
-                               rotation_limit=limit)
+                               rotation_limit=limit, pose_fraction=fraction)
+
+    def _pose_fraction(self, rollout: SkillRollout):
+        """The samples' pose-path share of the metric on ``rollout``'s grid (None: the pose-path length itself)."""
+        f = self.samples.pose_fraction
+        if f is None or np.all(f == 1.0):
+            return None
+        return f if len(f) == len(rollout.sigma) else np.interp(rollout.sigma, self.samples.sigma, f)
 
     def demo_phase_times(self) -> np.ndarray:
         """Times at which the demonstrator reached each ``sigma`` (pauses included, so ``t`` jumps there)."""
@@ -240,7 +250,7 @@ class GrindingSkill:
         else:
             check_rates(feed_rate, max_angular_rate, max_acceleration)
             rate = rate_profile(ro.sigma, ro.translation_rate, ro.rotation_rate, feed_rate, max_angular_rate,
-                                max_acceleration, self.samples.length)
+                                max_acceleration, self.samples.length, pose_fraction=self._pose_fraction(ro))
             ts = times_from_rates(ro.sigma, rate)
         # Enough steps to reach ts[-1] (the goal), at least two samples even for a motion shorter than dt.
         t = np.arange(max(int(np.ceil(ts[-1] / dt - 1e-9)) + 1, 2)) * dt

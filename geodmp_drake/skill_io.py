@@ -32,6 +32,8 @@ def save_skill(skill, path) -> None:
         arrays[f"samples.{k}"] = getattr(s, k)
     arrays["samples.reversals"] = np.array([[r.start, r.slow_start, r.at, r.slow_end, r.end, r.turn_deg]
                                             for r in s.reversals], dtype=float).reshape(-1, 6)
+    if s.pose_fraction is not None:
+        arrays["samples.pose_fraction"] = s.pose_fraction
     arrays["samples.scalars"] = np.array([s.length, s.arc_length, s.geodesic_length, s.length_scale, s.duration])
     np.savez(path, **arrays)
 
@@ -70,7 +72,12 @@ def load_skill(cls, path):
             skill.samples = LengthSamples(
                 *(part["samples"][k] for k in _SAMPLES), length=float(sc[0]), arc_length=float(sc[1]),
                 geodesic_length=float(sc[2]), length_scale=float(sc[3]), duration=float(sc[4]),
-                reversals=tuple(Reversal(*map(float, r)) for r in part["samples"].get("reversals", np.zeros((0, 6)))))
+                reversals=tuple(Reversal(*map(float, r)) for r in part["samples"].get("reversals", np.zeros((0, 6)))),
+                pose_fraction=part["samples"].get("pose_fraction"))
+            pf = skill.samples.pose_fraction
+            if pf is not None and (pf.shape != skill.samples.sigma.shape or not np.all((pf > 0.0) & (pf <= 1.0))):
+                raise ValueError(f"samples.pose_fraction: expected {skill.samples.sigma.shape} values in (0, 1], "
+                                 f"got shape {pf.shape}")
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             # a truncated file, a foreign config or a corrupted field: say which file, not a bare KeyError
             raise ValueError(f"path: {str(path)!r} is not a complete {name}: {type(exc).__name__}: {exc}") from None

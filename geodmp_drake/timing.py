@@ -39,12 +39,28 @@ def phase_rate_limit(translation_rate, rotation_rate, feed_rate: float, max_angu
 
 def rate_profile(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate: np.ndarray, feed_rate: float,
                  max_angular_rate: float, max_acceleration: float, length: float, *,
-                 start_at_rest: bool = True) -> np.ndarray:
+                 start_at_rest: bool = True, pose_fraction=None) -> np.ndarray:
     """The fastest admissible ``sigma_dot`` [1/s] at each grid point: the rate limit, reached from rest (if
     ``start_at_rest``) and left in time to stop at ``sigma = 1``, with ``|sigma_ddot| <= max_acceleration / length``.
+
+    ``pose_fraction`` (M,) in (0, 1]: where the phase's metric has a time term (``length`` is then the metric's, of
+    which this share at each ``sigma`` is pose-path length), the bound is on the speed along the pose path instead,
+    ``|d(sigma_dot r)/dt| <= max_acceleration`` with ``r = length x pose_fraction``: the phase may change its rate
+    quickly where the pose hardly advances with it, so the tool keeps the feed up to a reversal.  None (or all
+    ones) is the bound on ``sigma``.
     """
     check_rates(feed_rate, max_angular_rate, max_acceleration)
     sigma = np.asarray(sigma, dtype=float)
+    if pose_fraction is not None:
+        pose_fraction = np.asarray(pose_fraction, dtype=float)
+        if pose_fraction.shape != sigma.shape or not np.all((pose_fraction > 0.0) & (pose_fraction <= 1.0)):
+            raise ValueError(f"pose_fraction: expected {sigma.shape} values in (0, 1], got shape "
+                             f"{pose_fraction.shape}")
+        if np.all(pose_fraction == 1.0):
+            pose_fraction = None
+    if pose_fraction is not None:
+        return _pose_rate_profile(sigma, phase_rate_limit(translation_rate, rotation_rate, feed_rate, max_angular_rate),
+                                  max_acceleration, float(length) * pose_fraction, start_at_rest)
     a = max_acceleration / max(float(length), 1e-12)
     ds = np.diff(sigma)
     v2 = phase_rate_limit(translation_rate, rotation_rate, feed_rate, max_angular_rate) ** 2
@@ -58,14 +74,31 @@ def rate_profile(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate:
     return np.sqrt(v2)
 
 
+def _pose_rate_profile(sigma, limit, max_acceleration: float, r, start_at_rest: bool) -> np.ndarray:
+    """:func:`rate_profile` with the bound on the pose-path speed ``u = sigma_dot r`` (``r`` (M,) [m]): the same
+    forward and backward passes in ``u^2`` over the pose-path length ``dl = r ds`` of each step."""
+    dl = 0.5 * (r[1:] + r[:-1]) * np.diff(sigma)
+    u2 = (limit * r) ** 2
+    if start_at_rest:
+        u2[0] = 0.0
+        for k in range(1, len(u2)):
+            u2[k] = min(u2[k], u2[k - 1] + 2.0 * max_acceleration * dl[k - 1])
+    u2[-1] = 0.0
+    for k in range(len(u2) - 2, -1, -1):
+        u2[k] = min(u2[k], u2[k + 1] + 2.0 * max_acceleration * dl[k])
+    return np.sqrt(u2) / r
+
+
 def time_parametrize(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate: np.ndarray,
                      feed_rate: float, max_angular_rate: float, max_acceleration: float,
-                     length: float) -> np.ndarray:
+                     length: float, pose_fraction=None) -> np.ndarray:
     """Times ``t (M,)`` at which the grid ``sigma`` is reached, starting and ending at rest.
 
-    ``length`` [m] converts ``max_acceleration`` of the pose-path speed into a bound on ``sigma_ddot``.
+    ``length`` [m] converts ``max_acceleration`` of the pose-path speed into a bound on ``sigma_ddot``
+    (``pose_fraction``: see :func:`rate_profile`).
     """
-    v = rate_profile(sigma, translation_rate, rotation_rate, feed_rate, max_angular_rate, max_acceleration, length)
+    v = rate_profile(sigma, translation_rate, rotation_rate, feed_rate, max_angular_rate, max_acceleration, length,
+                     pose_fraction=pose_fraction)
     return times_from_rates(sigma, v)
 
 
@@ -132,7 +165,8 @@ class PhaseIntegrator:
     Parameters
     ----------
     sigma : (M,) grid; profile : (M,) the admissible rate from :func:`rate_profile` (``start_at_rest=False``).
-    acceleration : bound on ``sigma_ddot`` [1/s^2] (``max_acceleration / length``).
+    acceleration : bound on ``sigma_ddot`` [1/s^2] (``max_acceleration / length``); with ``pose_fraction`` (M,)
+    (see :func:`rate_profile`) the bound is on ``sigma_dot x pose_fraction``, the speed along the pose path.
     patience : [s] (``inf``: never accept a lag); max_accepted_lag : [m] (default 5 x ``stop_distance``).
     rotation_limit : optional (M,) ``max_angular_rate / |dtheta/dsigma|``, the cap a ``speed_ratio`` > 1 of
     :meth:`step` never lifts the rate above.
@@ -143,12 +177,19 @@ class PhaseIntegrator:
 
     def __init__(self, sigma: np.ndarray, profile: np.ndarray, acceleration: float, stop_distance: float,
                  braking: float = 10.0, *, patience: float = 1.0, max_accepted_lag: float | None = None,
-                 accept_rate: float | None = None, rotation_limit: np.ndarray | None = None):
+                 accept_rate: float | None = None, rotation_limit: np.ndarray | None = None,
+                 pose_fraction: np.ndarray | None = None):
         if not (stop_distance > 0.0):
             raise ValueError(f"stop_distance: expected a distance > 0 m (inf for a time-driven phase), got {stop_distance}")
+        self.sigma = np.asarray(sigma, dtype=float)
         if not np.isfinite(acceleration) or acceleration <= 0.0:
             raise ValueError(f"acceleration: expected a finite value > 0, got {acceleration}")
-        self.sigma = np.asarray(sigma, dtype=float)
+        if pose_fraction is not None:
+            pose_fraction = np.asarray(pose_fraction, dtype=float)
+            if pose_fraction.shape != self.sigma.shape or not np.all((pose_fraction > 0.0) & (pose_fraction <= 1.0)):
+                raise ValueError(f"pose_fraction: expected {self.sigma.shape} values in (0, 1], got shape "
+                                 f"{pose_fraction.shape}")
+        self._fraction_list = None if pose_fraction is None else pose_fraction.tolist()
         self.profile = np.asarray(profile, dtype=float)
         self._profile2 = self.profile ** 2
         self._sigma_list, self._profile2_list = self.sigma.tolist(), self._profile2.tolist()  # step()'s lookups
@@ -213,7 +254,18 @@ class PhaseIntegrator:
         target *= max(float(rate_scale), 0.0)
         a = self.acceleration * dt
         target *= self.rate_factor(tracking_error, accepted_lag)
-        new_rate = min(target, sigma_dot + a) if target >= sigma_dot else max(target, sigma_dot - self.braking * a)
+        fr = self._fraction_list
+        if fr is None:
+            new_rate = min(target, sigma_dot + a) if target >= sigma_dot else max(target, sigma_dot - self.braking * a)
+        else:  # the bound on the speed along the pose path, u = sigma_dot x the pose share of the metric
+            f = fr[k] + a2 * (fr[k + 1] - fr[k])
+            u, ut = sigma_dot * f, target * f
+            new_u = min(ut, u + a) if ut >= u else max(ut, u - self.braking * a)
+            # read at the phase the step reaches, so that a falling share raises sigma_dot, not the tool's speed
+            s_next = min(sigma + sigma_dot * dt, 1.0)
+            j = min(max(bisect.bisect_right(grid, s_next) - 1, 0), len(grid) - 2)
+            b = min(max((s_next - grid[j]) / (grid[j + 1] - grid[j]), 0.0), 1.0)
+            new_rate = new_u / (fr[j] + b * (fr[j + 1] - fr[j]))
         new_sigma = sigma + new_rate * dt
         if new_sigma >= 1.0 - 1e-9:  # the profile reaches 0 at the end; snap the last nanometre
             new_sigma, new_rate = 1.0, 0.0

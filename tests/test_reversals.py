@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from geodmp_drake.demonstration import Demonstration, resample_by_length, smooth
+from geodmp_drake.metrics import feed_deviation
 from geodmp_drake.primitives.dmp import euler_targets
 from geodmp_drake.reversals import Reversal, find_reversals, reversal_weight
 from geodmp_drake.skill import GrindingSkill, SkillConfig
 from geodmp_drake.synthetic import chamfer_demonstration
 from geodmp_drake.synthetic_motions import wiping_demonstration
+from geodmp_drake.timing import PhaseIntegrator, rate_profile
 
 
 def _strokes(omega=10.0, strokes=4, rate=200.0, advance=0.02):
@@ -138,3 +140,42 @@ def test_find_reversals_refuses_bad_input_by_name():
     assert find_reversals(t, np.zeros_like(p)) == []  # a motion that never moves has none
     assert isinstance(find_reversals(t, p)[0], Reversal)
     assert Demonstration(t, p, np.tile([1.0, 0, 0, 0], (len(t), 1)), np.zeros(len(t))).duration > 0
+
+
+def test_the_execution_bounds_the_tools_acceleration_along_the_pose_path_where_the_metric_has_a_time_term():
+    sigma = np.linspace(0.0, 1.0, 401)
+    tr, rr = np.full(401, 0.5), np.full(401, 0.1)
+    base = rate_profile(sigma, tr, rr, 0.02, 1.0, 0.1, 0.5)
+    assert rate_profile(sigma, tr, rr, 0.02, 1.0, 0.1, 0.5, pose_fraction=np.ones(401)).tobytes() == base.tobytes()
+    fraction = 1.0 - 0.9 * np.exp(-0.5 * ((sigma - 0.5) / 0.05) ** 2)  # the pose hardly advances around 0.5
+    rate = rate_profile(sigma, tr * fraction, rr, 0.02, 1.0, 0.1, 0.5, pose_fraction=fraction)
+    u2 = (rate * 0.5 * fraction) ** 2  # squared speed along the pose path
+    dl = 0.5 * (0.5 * fraction[1:] + 0.5 * fraction[:-1]) * np.diff(sigma)
+    assert np.all(np.abs(np.diff(u2)) <= 2.0 * 0.1 * dl + 1e-15)
+    # the tool keeps the feed through the stretch where the pose hardly moves per sigma (the phase speeds up there)
+    mid = (sigma > 0.3) & (sigma < 0.7)
+    np.testing.assert_allclose(rate[mid] * tr[mid] * fraction[mid], 0.02, rtol=1e-9)
+    assert np.all(rate[1:-1] > 0.0)
+    with pytest.raises(ValueError, match="^pose_fraction: expected"):
+        rate_profile(sigma, tr, rr, 0.02, 1.0, 0.1, 0.5, pose_fraction=np.zeros(401))
+    with pytest.raises(ValueError, match="^pose_fraction: expected"):
+        PhaseIntegrator(sigma, base, 0.2, 4e-4, pose_fraction=np.ones(3))
+
+
+def test_wiping_at_constant_feed_the_online_phase_follows_the_offline_one_and_feed_is_kept_where_the_tool_moves():
+    demo = wiping_demonstration(seed=1)
+    on, off = GrindingSkill(30).fit(demo), GrindingSkill(30, reversal_floor=0.0).fit(demo)
+    assert on.samples.pose_fraction is not None and off.samples.pose_fraction is None
+    dev = {}
+    for name, sk in (("on", on), ("off", off)):
+        run = sk.execute(feed_rate=0.1, dt=1e-3)
+        dev[name] = feed_deviation(run.t, run.position, 0.1)[1]
+    assert dev["on"] < dev["off"]  # 0.27 vs 0.35 RMS at 0.1 m/s: the reversals make both slow down
+    ro = on.rollout()
+    t_offline = on.phase_times(ro, 0.1, 1.0, 0.1)
+    integ = on.phase_integrator(ro, 0.1, 1.0, 0.1, np.inf)
+    s, v, t = 0.0, 0.0, 0.0
+    while s < 1.0 and t < 2.0 * t_offline[-1]:
+        s, v, _ = integ.step(s, max(v, 1e-6), 0.0, 1e-3)
+        t += 1e-3
+    assert s == 1.0 and abs(t - t_offline[-1]) < 0.005 * t_offline[-1]  # 11.98 s online, 11.97 s offline
