@@ -221,11 +221,15 @@ class GrindingSkill:
                                rotation_limit=limit, pose_fraction=fraction)
 
     def _pose_fraction(self, rollout: SkillRollout):
-        """The samples' pose-path share of the metric on ``rollout``'s grid (None: the pose-path length itself)."""
+        """None where the phase's metric is the pose-path length (the acceleration bound on ``sigma`` is then the
+        bound along the pose path); where it has a time term, ``rollout``'s own pose-path rate
+        ``|d(p, l theta)/dsigma|`` as a share of the metric's length, so that the execution bounds the acceleration
+        of the command along its pose path (:func:`~geodmp_drake.timing.rate_profile`)."""
         f = self.samples.pose_fraction
         if f is None or np.all(f == 1.0):
             return None
-        return f if len(f) == len(rollout.sigma) else np.interp(rollout.sigma, self.samples.sigma, f)
+        r = np.hypot(rollout.translation_rate, self.config.length_scale * rollout.rotation_rate)
+        return np.clip(r / self.samples.length, 1e-9, 1.0)
 
     def demo_phase_times(self) -> np.ndarray:
         """Times at which the demonstrator reached each ``sigma`` (pauses included, so ``t`` jumps there)."""

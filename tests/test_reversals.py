@@ -170,7 +170,7 @@ def test_wiping_at_constant_feed_the_online_phase_follows_the_offline_one_and_fe
     for name, sk in (("on", on), ("off", off)):
         run = sk.execute(feed_rate=0.1, dt=1e-3)
         dev[name] = feed_deviation(run.t, run.position, 0.1)[1]
-    assert dev["on"] < dev["off"]  # 0.27 vs 0.35 RMS at 0.1 m/s: the reversals make both slow down
+    assert dev["on"] < dev["off"]  # 0.25 vs 0.35 RMS at 0.1 m/s: the reversals make both slow down
     ro = on.rollout()
     t_offline = on.phase_times(ro, 0.1, 1.0, 0.1)
     integ = on.phase_integrator(ro, 0.1, 1.0, 0.1, np.inf)
@@ -178,4 +178,4 @@ def test_wiping_at_constant_feed_the_online_phase_follows_the_offline_one_and_fe
     while s < 1.0 and t < 2.0 * t_offline[-1]:
         s, v, _ = integ.step(s, max(v, 1e-6), 0.0, 1e-3)
         t += 1e-3
-    assert s == 1.0 and abs(t - t_offline[-1]) < 0.005 * t_offline[-1]  # 11.98 s online, 11.97 s offline
+    assert s == 1.0 and abs(t - t_offline[-1]) < 0.005 * t_offline[-1]  # 11.709 s online, 11.711 s offline
