@@ -8,7 +8,7 @@ Demonstrations: ``geodmp_drake.synthetic_motions.wiping_demonstration(100 Hz, se
 Every arm is replayed on the demonstrator's timing (``demo_timing=True``; CartesianDMP over the demonstration's
 duration) at dt = 1 ms and measured against the demonstration as recorded (the raw polyline, as a user would):
 the largest and RMS distance of the tool from it, and the orientation error at the tool's position (max and RMS).
-The skill's arms are also executed at a constant feed of 20 mm/s (``execute(feed_rate=0.02)``): their feed deviation
+The skill's arms are also executed at a constant feed of 20 and 100 mm/s (``execute(feed_rate=v)``): their feed deviation
 (max and RMS of ``|tool speed - feed| / feed`` between 10 % and 90 % of the path; the strokes' reversals make every
 arm slow down there).
 
@@ -41,7 +41,7 @@ from geodmp_drake.synthetic_motions import wiping_demonstration  # noqa: E402
 from geodmp_drake.time_skill import TimeDmpSkill  # noqa: E402
 
 DT = 1e-3
-FEED = 0.02  # the constant-feed execution of the skill's arms, m/s (the chamfer's feed)
+FEEDS = (0.02, 0.1)  # the constant-feed executions of the skill's arms, m/s (the chamfer's feed, and a fast one)
 SEEDS = (0, 1, 2, 3, 4)
 RATE, SPEED = 100.0, (0.2, 0.7)
 VARIANTS = {"geo": {}, "geo_no_reversal_term": {"reversal_floor": 0.0},
@@ -64,11 +64,14 @@ def evaluate(seed: int, n: int, cartesian: bool, rate: float = RATE, speed=SPEED
     for name, kw in VARIANTS.items():
         sk = GrindingSkill(n, **kw).fit(demo)
         run = sk.execute(dt=DT, demo_timing=True)
-        fed = sk.execute(feed_rate=FEED, dt=DT)
-        fmax, frms = feed_deviation(fed.t, fed.position, FEED)
-        rows.append({"seed": seed, "n_basis": n, "method": name, "reversals": len(sk.samples.reversals),
-                     **measure(ref, run.position, run.quaternion),
-                     "feed_deviation_max_pct": 100.0 * fmax, "feed_deviation_rms_pct": 100.0 * frms})
+        row = {"seed": seed, "n_basis": n, "method": name, "reversals": len(sk.samples.reversals),
+               **measure(ref, run.position, run.quaternion)}
+        for v in FEEDS:
+            fed = sk.execute(feed_rate=v, dt=DT)
+            fmax, frms = feed_deviation(fed.t, fed.position, v)
+            tag = f"{1e3 * v:g}mm_s"
+            row[f"feed_deviation_max_pct_{tag}"], row[f"feed_deviation_rms_pct_{tag}"] = 100.0 * fmax, 100.0 * frms
+        rows.append(row)
     ts = TimeDmpSkill(n).fit(demo)
     run = ts.execute(dt=DT, demo_timing=True)
     rows.append({"seed": seed, "n_basis": n, "method": "time", **measure(ref, run.position, run.quaternion)})
@@ -107,7 +110,7 @@ def main(argv=None) -> int:
             sel = [r for r in rows if r["n_basis"] == n and r["method"] == m]
             s = {"n_basis": n, "method": m, "seeds": len(sel)}
             for k in ("deviation_max_mm", "deviation_rms_mm", "orientation_max_deg", "orientation_rms_deg",
-                      "feed_deviation_max_pct", "feed_deviation_rms_pct"):
+                      *(f"feed_deviation_{m}_pct_{1e3 * v:g}mm_s" for v in FEEDS for m in ("max", "rms"))):
                 v = [r[k] for r in sel if k in r]
                 if not v:
                     continue
@@ -150,7 +153,8 @@ def main(argv=None) -> int:
                             ("orientation_max_deg_mean", "ori max", ".2f"), ("orientation_max_deg_worst", "worst", ".2f"),
                             ("orientation_rms_deg_mean", "ori rms", ".3f"),
                             ("orientation_rms_deg_worst", "worst", ".3f"),
-                            ("feed_deviation_rms_pct_mean", "feed rms %", ".2f")]))
+                            ("feed_deviation_rms_pct_20mm_s_mean", "feed rms % 20 mm/s", ".2f"),
+                            ("feed_deviation_rms_pct_100mm_s_mean", "100 mm/s", ".2f")]))
     print(C.table(wins, [("n_basis", "N", "d"), ("method", "method", "s"), ("versus", "versus", "s"),
                          ("seeds_deviation_max_mm_le", "#dev max <=", "d"),
                          ("seeds_orientation_max_deg_le", "#ori max <=", "d"),
