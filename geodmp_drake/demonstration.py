@@ -258,8 +258,9 @@ class LengthSamples:
     length_scale : the metre-per-radian weight used.
     duration : demonstration duration [s] including pauses.
     reversals : the reversals the metric's time term was added at (:mod:`geodmp_drake.reversals`).
-    pose_fraction : (M,) the share of the metric's step at ``sigma`` that is pose-path length, or None where the
-        metric is the pose-path length throughout.
+    pose_fraction : (M,) the share of the metric's step at ``sigma`` that is the demonstration's pose-path length,
+        or None where the metric is the pose-path length throughout (the execution then bounds the acceleration on
+        ``sigma``; otherwise along the command's pose path, :meth:`geodmp_drake.skill.GrindingSkill.execute`).
     """
 
     sigma: np.ndarray
@@ -345,8 +346,7 @@ def resample_by_length(demo: Demonstration, n_samples: int = 2000, *, length_sca
     qs = quat.slerp(q[idx], q[idx + 1], frac)
     fs = f[idx] + frac * (f[idx + 1] - f[idx])
     ts = t[idx] + frac * (t[idx + 1] - t[idx])
-    # how much of each metric step is pose-path length (1 without a time term): the execution bounds the tool's
-    # acceleration along the pose path with it (geodmp_drake.timing.rate_profile)
+    # how much of each metric step is pose-path length (1 where the time term is zero)
     fraction = None if step_fraction is None else step_fraction[idx]
     # Light smoothing in length removes the kinks of piecewise-linear interpolation (width ~ one input step).
     width = max(1.0, 0.5 * n_samples / len(sigma_k))

@@ -43,11 +43,11 @@ def rate_profile(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate:
     """The fastest admissible ``sigma_dot`` [1/s] at each grid point: the rate limit, reached from rest (if
     ``start_at_rest``) and left in time to stop at ``sigma = 1``, with ``|sigma_ddot| <= max_acceleration / length``.
 
-    ``pose_fraction`` (M,) in (0, 1]: where the phase's metric has a time term (``length`` is then the metric's, of
-    which this share at each ``sigma`` is pose-path length), the bound is on the speed along the pose path instead,
-    ``|d(sigma_dot r)/dt| <= max_acceleration`` with ``r = length x pose_fraction``: the phase may change its rate
-    quickly where the pose hardly advances with it, so the tool keeps the feed up to a reversal.  None (or all
-    ones) is the bound on ``sigma``.
+    ``pose_fraction`` (M,) in (0, 1]: where the phase's metric has a time term (``length`` is then the metric's),
+    the pose-path length the command advances per unit ``sigma`` as a share of ``length``; the bound is then on the
+    speed along the pose path, ``|d(sigma_dot r)/dt| <= max_acceleration`` with ``r = length x pose_fraction``: the
+    phase may change its rate quickly where the pose hardly advances with it, so the tool keeps the feed up to a
+    reversal.  None (or all ones) is the bound on ``sigma``.
     """
     check_rates(feed_rate, max_angular_rate, max_acceleration)
     sigma = np.asarray(sigma, dtype=float)
