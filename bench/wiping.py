@@ -110,7 +110,7 @@ def main(argv=None) -> int:
             sel = [r for r in rows if r["n_basis"] == n and r["method"] == m]
             s = {"n_basis": n, "method": m, "seeds": len(sel)}
             for k in ("deviation_max_mm", "deviation_rms_mm", "orientation_max_deg", "orientation_rms_deg",
-                      *(f"feed_deviation_{m}_pct_{1e3 * v:g}mm_s" for v in FEEDS for m in ("max", "rms"))):
+                      *(f"feed_deviation_{stat}_pct_{1e3 * v:g}mm_s" for v in FEEDS for stat in ("max", "rms"))):
                 v = [r[k] for r in sel if k in r]
                 if not v:
                     continue

@@ -62,31 +62,28 @@ def rate_profile(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate:
         return _pose_rate_profile(sigma, phase_rate_limit(translation_rate, rotation_rate, feed_rate, max_angular_rate),
                                   max_acceleration, float(length) * pose_fraction, start_at_rest)
     a = max_acceleration / max(float(length), 1e-12)
-    ds = np.diff(sigma)
     v2 = phase_rate_limit(translation_rate, rotation_rate, feed_rate, max_angular_rate) ** 2
-    if start_at_rest:
-        v2[0] = 0.0
-        for k in range(1, len(v2)):  # accelerate from rest
-            v2[k] = min(v2[k], v2[k - 1] + 2.0 * a * ds[k - 1])
-    v2[-1] = 0.0
-    for k in range(len(v2) - 2, -1, -1):  # decelerate to rest
-        v2[k] = min(v2[k], v2[k + 1] + 2.0 * a * ds[k])
-    return np.sqrt(v2)
+    return np.sqrt(_rest_to_rest(v2, 2.0 * a * np.diff(sigma), start_at_rest))
 
 
 def _pose_rate_profile(sigma, limit, max_acceleration: float, r, start_at_rest: bool) -> np.ndarray:
     """:func:`rate_profile` with the bound on the pose-path speed ``u = sigma_dot r`` (``r`` (M,) [m]): the same
     forward and backward passes in ``u^2`` over the pose-path length ``dl = r ds`` of each step."""
     dl = 0.5 * (r[1:] + r[:-1]) * np.diff(sigma)
-    u2 = (limit * r) ** 2
+    return np.sqrt(_rest_to_rest((limit * r) ** 2, 2.0 * max_acceleration * dl, start_at_rest)) / r
+
+
+def _rest_to_rest(v2: np.ndarray, gain: np.ndarray, start_at_rest: bool) -> np.ndarray:
+    """The squared speeds ``v2`` (M,) capped by accelerating from rest (if ``start_at_rest``) and decelerating to
+    rest at the end, step ``k`` adding at most ``gain[k]`` (the M - 1 values of ``2 a ds``); in place."""
     if start_at_rest:
-        u2[0] = 0.0
-        for k in range(1, len(u2)):
-            u2[k] = min(u2[k], u2[k - 1] + 2.0 * max_acceleration * dl[k - 1])
-    u2[-1] = 0.0
-    for k in range(len(u2) - 2, -1, -1):
-        u2[k] = min(u2[k], u2[k + 1] + 2.0 * max_acceleration * dl[k])
-    return np.sqrt(u2) / r
+        v2[0] = 0.0
+        for k in range(1, len(v2)):  # accelerate from rest
+            v2[k] = min(v2[k], v2[k - 1] + gain[k - 1])
+    v2[-1] = 0.0
+    for k in range(len(v2) - 2, -1, -1):  # decelerate to rest
+        v2[k] = min(v2[k], v2[k + 1] + gain[k])
+    return v2
 
 
 def time_parametrize(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate: np.ndarray,

@@ -87,10 +87,11 @@ class LiveControls(LeafSystem):
         if (pause_clicks - pause_seen) % 2 == 1:
             paused = not paused
             self._say(f"phase {'paused' if paused else 'resumed'} at t = {t:.2f} s")
-        if push_clicks > push_seen:
+        pushed = push_clicks > push_seen
+        if pushed:
             push_until = t + self._push_duration
         push = self._mc.GetSliderValue(PUSH_SLIDER) if t < push_until else 0.0
-        if push_clicks > push_seen:
+        if pushed:
             self._say(f"push of {push:g} N against the feed at t = {t:.2f} s for {self._push_duration:g} s")
         state.get_mutable_vector(self._rate).SetAtIndex(0, 0.0 if paused else feed / self._feed0)
         state.get_mutable_vector(self._force).SetAtIndex(0, force)
