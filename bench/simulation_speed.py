@@ -38,6 +38,13 @@ every run (``os.getloadavg()``) and the ratios (same process, same round) matter
   library's ``ToolContactForce`` and a 1 kHz ``VectorLogSink`` of its summary (the values the full diagram logs), to see
   whether the pen stays in contact on every step or bounces, and how far the TCP lags the commanded pressed path.
 
+* ``chunked`` (after the timed rounds, as many rounds again): ``full`` and ``baseline_matched`` built afresh and
+  advanced in alternating 0.25 s chunks over the same span (which one goes first alternates by chunk and by
+  round), thread CPU summed per diagram: the ratio of the two diagrams' plant steps (``AdvanceTo`` only: the full
+  run's log conversion, about 2 % of its run, is not in it) taken under the same machine conditions.  The shared
+  machine's speed drifts by tens of percent within a minute, so whole runs measured 20 s apart (the rounds above)
+  can disagree by 15 % from round to round; the chunked ratio is the steadier measure of the same target.
+
 Per-step cost = wall / (simulated / plant time step) in us per 1 ms plant step.
 """
 from __future__ import annotations
@@ -54,7 +61,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C  # noqa: E402
 
-from pydrake.systems.analysis import Simulator  # noqa: E402
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator  # noqa: E402
 from pydrake.systems.controllers import InverseDynamicsController  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource  # noqa: E402
@@ -78,6 +85,7 @@ HOLD_DT = 0.1  # [s] sampling of the (ramped) hold before the path
 PROBE_PERIOD = 0.1  # [s] contact probes of the timed baseline runs
 QUICK_DURATION = 4.0  # [s] simulated in --quick
 RTF_TARGET = 2.0
+CHUNK = 0.25  # [s] simulated per alternating chunk of the chunked ratio
 RATIO_TARGET = 1.3  # full / baseline_matched per-step cost
 REMOVAL_TARGET = 1.3  # full_removal / full per-step cost
 # name -> (press depth [m], workpiece); every one tracks the same skill execution with the same controller
@@ -339,6 +347,44 @@ def run_full(config: str, scenario: Scenario, skill, rnd: int, quick: bool) -> d
     return row
 
 
+def chunked_round(scenario: Scenario, skill, traj, q_start, kp: float, span: float, k: int) -> dict:
+    """One round of the ``chunked`` ratio: a fresh full diagram (set up as ``simulate`` does) and a fresh
+    ``baseline_matched`` (which one is built first alternates by round: of two identical diagrams the one built
+    second ran 1-2 % cheaper, see bench/step_vs_ref.py), advanced in alternating CHUNK pieces to ``span``; thread
+    CPU per diagram."""
+    la = loadavg()
+
+    def full():
+        gd = build_grinding_diagram(scenario, skill)
+        sim = Simulator(gd.diagram)
+        ApplySimulatorConfig(scenario.simulator_config, sim)
+        gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa,
+                              gd.q0)
+        return sim
+
+    def baseline():
+        b = build_baseline(scenario, traj, q_start, kp)
+        sim = Simulator(b["diagram"])
+        b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(sim.get_mutable_context()),
+                                b["station"].iiwa, b["q_start"])
+        return sim
+
+    sims = [full(), baseline()] if k % 2 == 0 else [baseline(), full()][::-1]
+    for sim in sims:
+        sim.Initialize()
+    cpu, t, n = [0.0, 0.0], 0.0, 0
+    gc.collect()
+    while t < span - 1e-9:
+        t, n = min(span, t + CHUNK), n + 1
+        first = (n + k) % 2
+        for i in (first, 1 - first):
+            c0 = time.thread_time()
+            sims[i].AdvanceTo(t)
+            cpu[i] += time.thread_time() - c0
+    return {"round": k, "load_avg": la, "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1],
+            "ratio": cpu[0] / cpu[1]}
+
+
 def main(argv=None) -> int:
     ap = C.parser(__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=None, help="interleaved rounds (default 3, quick 2; at least 2)")
@@ -406,6 +452,14 @@ def main(argv=None) -> int:
             runs.append(row)
         print(f"  round {rnd + 1}/{repeats} done ({clock():.0f} s, load {loadavg()})", flush=True)
     load["end_of_timed_rounds"] = loadavg()
+    span_full = float(np.median([r["simulated_s"] for r in runs if r["config"] == "full"]))
+    traj_m, _, path_m = trajs[MATCHED_DEPTH]
+    chunked = []
+    for rnd in range(repeats):
+        chunked.append(chunked_round(scenario, skill, traj_m, path_m["q"][0], kps["baseline_matched"], span_full, rnd))
+        print(f"  chunked round {rnd + 1}/{repeats}: full / baseline_matched {chunked[-1]['ratio']:.3f} "
+              f"({clock():.0f} s, load {loadavg()})", flush=True)
+    load["end_of_chunked_rounds"] = loadavg()
 
     for r in runs:
         r["rtf"] = r["simulated_s"] / r["wall_s"]
@@ -449,6 +503,8 @@ def main(argv=None) -> int:
         # process; on a shared machine wall time also counts the time other processes held the cores
         "full_over_baseline_per_step_cpu": per_round("full", "baseline", "cpu_us_per_step"),
         "full_over_baseline_matched_per_step_cpu": per_round("full", "baseline_matched", "cpu_us_per_step"),
+        "full_over_baseline_matched_chunked_cpu": {"median": float(np.median([c["ratio"] for c in chunked])),
+                                                   "rounds": [c["ratio"] for c in chunked]},
         "contact_cost_us_per_step": {"0.5mm": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
                                      "matched": by["baseline_matched"]["us_per_step"]
                                      - by["no_contact"]["us_per_step"]},
@@ -485,10 +541,13 @@ def main(argv=None) -> int:
     rc, rcm = ratios["full_over_baseline_per_step_cpu"], ratios["full_over_baseline_matched_per_step_cpu"]
     print(f"  on thread CPU time: full / baseline {rc['median']:.2f}x (rounds {[round(v, 2) for v in rc['rounds']]}); "
           f"full / baseline_matched {rcm['median']:.2f}x (rounds {[round(v, 2) for v in rcm['rounds']]})")
-    rm = ratios["full_over_baseline_matched_per_step"]["median"]
-    print(f"  target full / baseline_matched <= {RATIO_TARGET:g}: {'met' if rm <= RATIO_TARGET else 'NOT met'} "
-          f"({rm:.2f}x; baseline_matched kp {calibration['kp']:.0f}: {calibration['force_at_kp_N']:.2f} N, "
-          f"target {calibration['target_force_N']:.2f} N)")
+    rch = ratios["full_over_baseline_matched_chunked_cpu"]
+    print(f"  chunked (the two diagrams in alternating {CHUNK:g} s chunks, thread CPU, AdvanceTo only): full / "
+          f"baseline_matched {rch['median']:.3f}x (rounds {[round(v, 3) for v in rch['rounds']]})")
+    print(f"  target full / baseline_matched <= {RATIO_TARGET:g}, on the chunked ratio (the sequential rounds' "
+          f"{rcm['median']:.2f}x moves with the machine between runs): "
+          f"{'met' if rch['median'] <= RATIO_TARGET else 'NOT met'} ({rch['median']:.2f}x; baseline_matched kp "
+          f"{calibration['kp']:.0f}: {calibration['force_at_kp_N']:.2f} N, target {calibration['target_force_N']:.2f} N)")
     rr, rrc = ratios["full_removal_over_full_per_step"], ratios["full_removal_over_full_per_step_cpu"]
     print(f"  removal adds (full_removal / full, target <= {REMOVAL_TARGET:g}): {rrc['median']:.2f}x on CPU time "
           f"(rounds {[round(v, 2) for v in rrc['rounds']]}), {rr['median']:.2f}x wall: "
@@ -531,18 +590,26 @@ def main(argv=None) -> int:
         "ratios": ratios,
         "calibration": calibration,
         "targets": {"full_rtf_ge_2": {"rtf": by["full"]["rtf"], "met": by["full"]["rtf"] >= RTF_TARGET},
-                    "full_over_baseline_matched_le_1.3": {
+                    "full_over_baseline_matched_le_1.3_sequential_wall": {
                         "ratio": ratios["full_over_baseline_matched_per_step"]["median"],
                         "met": ratios["full_over_baseline_matched_per_step"]["median"] <= RATIO_TARGET},
                     "full_removal_over_full_le_1.3_cpu": {
                         "ratio": ratios["full_removal_over_full_per_step_cpu"]["median"],
                         "met": ratios["full_removal_over_full_per_step_cpu"]["median"] <= REMOVAL_TARGET},
-                    "full_over_baseline_matched_le_1.3_cpu": {
+                    "full_over_baseline_matched_le_1.3_sequential_cpu": {
                         "ratio": ratios["full_over_baseline_matched_per_step_cpu"]["median"],
-                        "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET}},
+                        "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET},
+                    "full_over_baseline_matched_le_1.3_chunked_cpu": {
+                        "ratio": ratios["full_over_baseline_matched_chunked_cpu"]["median"],
+                        "met": ratios["full_over_baseline_matched_chunked_cpu"]["median"] <= RATIO_TARGET}},
+        "chunked": chunked,
         "baseline_diagnostics": diagnostics,
         "runs": runs,
         "notes": [
+            "The target full / baseline_matched <= 1.3 is judged on the chunked ratio (both diagrams advanced in "
+            "alternating 0.25 s chunks in each round): on the shared machine the speed drifts by tens of percent "
+            "between the sequential rounds' whole runs, which put the same two diagrams anywhere from 0.95x to 1.46x "
+            "in one run of this bench.",
             "Interleaved rounds (full and full_removal, alternating which goes first, then baseline, "
             "baseline_matched, no_contact) in one process after an untimed "
             "warm-up; "

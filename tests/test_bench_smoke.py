@@ -67,6 +67,10 @@ def test_simulation_speed_quick(tmp_path):
     removal = [r for r in data["runs"] if r["config"] == "full_removal"]
     assert removal and all(r["removed_volume_mm3"] > 0.0 for r in removal)
     assert "full_removal_over_full_le_1.3_cpu" in data["targets"]
+    # the chunked ratio: both diagrams advanced over the same span, each costing CPU time
+    assert data["chunked"] and all(c["full_cpu_s"] > 0.0 and c["baseline_matched_cpu_s"] > 0.0
+                                   for c in data["chunked"])
+    assert "full_over_baseline_matched_le_1.3_chunked_cpu" in data["targets"]
 
 
 def test_surface_encoding_quick(tmp_path):
