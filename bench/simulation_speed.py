@@ -38,9 +38,10 @@ every run (``os.getloadavg()``) and the ratios (same process, same round) matter
   library's ``ToolContactForce`` and a 1 kHz ``VectorLogSink`` of its summary (the values the full diagram logs), to see
   whether the pen stays in contact on every step or bounces, and how far the TCP lags the commanded pressed path.
 
-* ``chunked`` (after the timed rounds, as many rounds again): ``full`` and ``baseline_matched`` built afresh and
-  advanced in alternating 0.25 s chunks over the same span (which one goes first alternates by chunk and by
-  round), thread CPU summed per diagram: the ratio of the two diagrams' plant steps (``AdvanceTo`` only: the full
+* ``chunked`` (after the timed rounds, as many rounds again, made even): ``full`` and ``baseline_matched`` built
+  afresh (which one first alternates by round; the medians by which was built first are reported too: it moved
+  the ratio by up to 10 %) and advanced in alternating 0.25 s chunks over the same span (which one goes first
+  alternates by chunk), thread CPU summed per diagram: the ratio of the two diagrams' plant steps (``AdvanceTo`` only: the full
   run's log conversion, about 2 % of its run, is not in it) taken under the same machine conditions.  The shared
   machine's speed drifts by tens of percent within a minute, so whole runs measured 20 s apart (the rounds above)
   can disagree by 15 % from round to round; the chunked ratio is the steadier measure of the same target.
@@ -381,8 +382,8 @@ def chunked_round(scenario: Scenario, skill, traj, q_start, kp: float, span: flo
             c0 = time.thread_time()
             sims[i].AdvanceTo(t)
             cpu[i] += time.thread_time() - c0
-    return {"round": k, "load_avg": la, "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1],
-            "ratio": cpu[0] / cpu[1]}
+    return {"round": k, "load_avg": la, "built_first": "full" if k % 2 == 0 else "baseline_matched",
+            "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1], "ratio": cpu[0] / cpu[1]}
 
 
 def main(argv=None) -> int:
@@ -455,10 +456,11 @@ def main(argv=None) -> int:
     span_full = float(np.median([r["simulated_s"] for r in runs if r["config"] == "full"]))
     traj_m, _, path_m = trajs[MATCHED_DEPTH]
     chunked = []
-    for rnd in range(repeats):
+    n_chunked = repeats + repeats % 2  # even: as many rounds with either diagram built first
+    for rnd in range(n_chunked):
         chunked.append(chunked_round(scenario, skill, traj_m, path_m["q"][0], kps["baseline_matched"], span_full, rnd))
-        print(f"  chunked round {rnd + 1}/{repeats}: full / baseline_matched {chunked[-1]['ratio']:.3f} "
-              f"({clock():.0f} s, load {loadavg()})", flush=True)
+        print(f"  chunked round {rnd + 1}/{n_chunked} ({chunked[-1]['built_first']} built first): full / "
+              f"baseline_matched {chunked[-1]['ratio']:.3f} ({clock():.0f} s, load {loadavg()})", flush=True)
     load["end_of_chunked_rounds"] = loadavg()
 
     for r in runs:
@@ -503,8 +505,11 @@ def main(argv=None) -> int:
         # process; on a shared machine wall time also counts the time other processes held the cores
         "full_over_baseline_per_step_cpu": per_round("full", "baseline", "cpu_us_per_step"),
         "full_over_baseline_matched_per_step_cpu": per_round("full", "baseline_matched", "cpu_us_per_step"),
-        "full_over_baseline_matched_chunked_cpu": {"median": float(np.median([c["ratio"] for c in chunked])),
-                                                   "rounds": [c["ratio"] for c in chunked]},
+        "full_over_baseline_matched_chunked_cpu": {
+            "median": float(np.median([c["ratio"] for c in chunked])), "rounds": [c["ratio"] for c in chunked],
+            "median_by_built_first": {first: float(np.median([c["ratio"] for c in chunked
+                                                              if c["built_first"] == first]))
+                                      for first in ("full", "baseline_matched")}},
         "contact_cost_us_per_step": {"0.5mm": by["baseline"]["us_per_step"] - by["no_contact"]["us_per_step"],
                                      "matched": by["baseline_matched"]["us_per_step"]
                                      - by["no_contact"]["us_per_step"]},
@@ -543,7 +548,9 @@ def main(argv=None) -> int:
           f"full / baseline_matched {rcm['median']:.2f}x (rounds {[round(v, 2) for v in rcm['rounds']]})")
     rch = ratios["full_over_baseline_matched_chunked_cpu"]
     print(f"  chunked (the two diagrams in alternating {CHUNK:g} s chunks, thread CPU, AdvanceTo only): full / "
-          f"baseline_matched {rch['median']:.3f}x (rounds {[round(v, 3) for v in rch['rounds']]})")
+          f"baseline_matched {rch['median']:.3f}x (rounds {[round(v, 3) for v in rch['rounds']]}; median "
+          f"{rch['median_by_built_first']['full']:.3f}x with the full diagram built first, "
+          f"{rch['median_by_built_first']['baseline_matched']:.3f}x with the baseline built first)")
     print(f"  target full / baseline_matched <= {RATIO_TARGET:g}, on the chunked ratio (the sequential rounds' "
           f"{rcm['median']:.2f}x moves with the machine between runs): "
           f"{'met' if rch['median'] <= RATIO_TARGET else 'NOT met'} ({rch['median']:.2f}x; baseline_matched kp "
