@@ -46,12 +46,18 @@ every run (``os.getloadavg()``) and the ratios (same process, same round) matter
   machine's speed drifts by tens of percent within a minute, so whole runs measured 20 s apart (the rounds above)
   can disagree by 15 % from round to round; the chunked ratio is the steadier measure of the same target.
 
+* ``separate`` (after those, as many rounds): the full diagram and ``baseline_matched`` each built in a fresh
+  process of its own (``multiprocessing`` spawn: one diagram per heap, as in a user's run), the two advanced in
+  lockstep 0.25 s chunks (which one goes first alternates), thread CPU per diagram.  This is the measure the
+  target is judged on: it keeps the chunked ratio's same machine conditions without its build-order effect.
+
 Per-step cost = wall / (simulated / plant time step) in us per 1 ms plant step.
 """
 from __future__ import annotations
 
 import dataclasses as dc
 import gc
+import multiprocessing as mp
 import os
 import sys
 import time
@@ -386,6 +392,63 @@ def chunked_round(scenario: Scenario, skill, traj, q_start, kp: float, span: flo
             "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1], "ratio": cpu[0] / cpu[1]}
 
 
+def _lockstep_worker(conn, which: str, kp: float, t_knots, q_knots, q_start) -> None:
+    """A process of its own for one diagram (``full`` or ``baseline_matched``): build it, say ready, then advance
+    to each time the parent sends and answer with that chunk's thread CPU; None ends it."""
+    scenario = Scenario()
+    if which == "full":
+        gd = build_grinding_diagram(scenario, skill_from_scenario(scenario))
+        sim = Simulator(gd.diagram)
+        ApplySimulatorConfig(scenario.simulator_config, sim)
+        gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa,
+                              gd.q0)
+    else:
+        traj = PiecewisePolynomial.CubicShapePreserving(t_knots, q_knots.T, zero_end_point_derivatives=True)
+        b = build_baseline(scenario, traj, q_start, kp)
+        sim = Simulator(b["diagram"])
+        b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(sim.get_mutable_context()),
+                                b["station"].iiwa, b["q_start"])
+    sim.Initialize()
+    gc.collect()
+    conn.send("ready")
+    while (t := conn.recv()) is not None:
+        c0 = time.thread_time()
+        sim.AdvanceTo(t)
+        conn.send(time.thread_time() - c0)
+
+
+def separate_round(path: dict, kp: float, span: float, k: int) -> dict:
+    """One round of the ``separate`` ratio: the full diagram and ``baseline_matched`` each in a fresh process (a
+    heap of its own, as in a user's run), advanced in lockstep CHUNK pieces, the two alternating which goes first;
+    thread CPU per diagram."""
+    la = loadavg()
+    ctx = mp.get_context("spawn")
+    procs, conns = [], []
+    for which in ("full", "baseline_matched"):
+        parent, child = ctx.Pipe()
+        proc = ctx.Process(target=_lockstep_worker, args=(child, which, kp, path["t"], path["q"], path["q"][0]))
+        proc.start()
+        procs.append(proc)
+        conns.append(parent)
+    try:
+        for conn in conns:
+            if conn.recv() != "ready":
+                raise RuntimeError("separate: a worker did not get ready")
+        cpu, t, n = [0.0, 0.0], 0.0, 0
+        while t < span - 1e-9:
+            t, n = min(span, t + CHUNK), n + 1
+            for i in ((n + k) % 2, 1 - (n + k) % 2):
+                conns[i].send(t)
+                cpu[i] += conns[i].recv()
+    finally:
+        for conn in conns:
+            conn.send(None)
+        for proc in procs:
+            proc.join(60)
+    return {"round": k, "load_avg": la, "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1],
+            "ratio": cpu[0] / cpu[1]}
+
+
 def main(argv=None) -> int:
     ap = C.parser(__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=None, help="interleaved rounds (default 3, quick 2; at least 2)")
@@ -462,6 +525,12 @@ def main(argv=None) -> int:
         print(f"  chunked round {rnd + 1}/{n_chunked} ({chunked[-1]['built_first']} built first): full / "
               f"baseline_matched {chunked[-1]['ratio']:.3f} ({clock():.0f} s, load {loadavg()})", flush=True)
     load["end_of_chunked_rounds"] = loadavg()
+    separate = []
+    for rnd in range(n_chunked):
+        separate.append(separate_round(path_m, kps["baseline_matched"], span_full, rnd))
+        print(f"  separate round {rnd + 1}/{n_chunked}: full / baseline_matched {separate[-1]['ratio']:.3f} "
+              f"({clock():.0f} s, load {loadavg()})", flush=True)
+    load["end_of_separate_rounds"] = loadavg()
 
     for r in runs:
         r["rtf"] = r["simulated_s"] / r["wall_s"]
@@ -505,6 +574,8 @@ def main(argv=None) -> int:
         # process; on a shared machine wall time also counts the time other processes held the cores
         "full_over_baseline_per_step_cpu": per_round("full", "baseline", "cpu_us_per_step"),
         "full_over_baseline_matched_per_step_cpu": per_round("full", "baseline_matched", "cpu_us_per_step"),
+        "full_over_baseline_matched_separate_cpu": {"median": float(np.median([c["ratio"] for c in separate])),
+                                                    "rounds": [c["ratio"] for c in separate]},
         "full_over_baseline_matched_chunked_cpu": {
             "median": float(np.median([c["ratio"] for c in chunked])), "rounds": [c["ratio"] for c in chunked],
             "median_by_built_first": {first: float(np.median([c["ratio"] for c in chunked
@@ -551,9 +622,12 @@ def main(argv=None) -> int:
           f"baseline_matched {rch['median']:.3f}x (rounds {[round(v, 3) for v in rch['rounds']]}; median "
           f"{rch['median_by_built_first']['full']:.3f}x with the full diagram built first, "
           f"{rch['median_by_built_first']['baseline_matched']:.3f}x with the baseline built first)")
-    print(f"  target full / baseline_matched <= {RATIO_TARGET:g}, on the chunked ratio (the sequential rounds' "
-          f"{rcm['median']:.2f}x moves with the machine between runs): "
-          f"{'met' if rch['median'] <= RATIO_TARGET else 'NOT met'} ({rch['median']:.2f}x; baseline_matched kp "
+    rse = ratios["full_over_baseline_matched_separate_cpu"]
+    print(f"  separate (each diagram in a fresh process of its own, advanced in lockstep {CHUNK:g} s chunks, thread "
+          f"CPU): full / baseline_matched {rse['median']:.3f}x (rounds {[round(v, 3) for v in rse['rounds']]})")
+    print(f"  target full / baseline_matched <= {RATIO_TARGET:g}, on the separate ratio (the sequential rounds' "
+          f"{rcm['median']:.2f}x moves with the machine between runs, the chunked one with the build order): "
+          f"{'met' if rse['median'] <= RATIO_TARGET else 'NOT met'} ({rse['median']:.2f}x; baseline_matched kp "
           f"{calibration['kp']:.0f}: {calibration['force_at_kp_N']:.2f} N, target {calibration['target_force_N']:.2f} N)")
     rr, rrc = ratios["full_removal_over_full_per_step"], ratios["full_removal_over_full_per_step_cpu"]
     print(f"  removal adds (full_removal / full, target <= {REMOVAL_TARGET:g}): {rrc['median']:.2f}x on CPU time "
@@ -606,17 +680,22 @@ def main(argv=None) -> int:
                     "full_over_baseline_matched_le_1.3_sequential_cpu": {
                         "ratio": ratios["full_over_baseline_matched_per_step_cpu"]["median"],
                         "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET},
+                    "full_over_baseline_matched_le_1.3_separate_cpu": {
+                        "ratio": ratios["full_over_baseline_matched_separate_cpu"]["median"],
+                        "met": ratios["full_over_baseline_matched_separate_cpu"]["median"] <= RATIO_TARGET},
                     "full_over_baseline_matched_le_1.3_chunked_cpu": {
                         "ratio": ratios["full_over_baseline_matched_chunked_cpu"]["median"],
                         "met": ratios["full_over_baseline_matched_chunked_cpu"]["median"] <= RATIO_TARGET}},
         "chunked": chunked,
+        "separate": separate,
         "baseline_diagnostics": diagnostics,
         "runs": runs,
         "notes": [
-            "The target full / baseline_matched <= 1.3 is judged on the chunked ratio (both diagrams advanced in "
-            "alternating 0.25 s chunks in each round): on the shared machine the speed drifts by tens of percent "
-            "between the sequential rounds' whole runs, which put the same two diagrams anywhere from 0.95x to 1.46x "
-            "in one run of this bench.",
+            "The target full / baseline_matched <= 1.3 is judged on the separate ratio (each diagram in a fresh "
+            "process of its own, the two advanced in lockstep 0.25 s chunks): on the shared machine the speed "
+            "drifts by tens of percent between the sequential rounds' whole runs, which put the same two diagrams "
+            "anywhere from 0.95x to 1.46x in one run of this bench, and within one process the chunked ratio moved "
+            "by up to 10 % with which diagram was built first.",
             "Interleaved rounds (full and full_removal, alternating which goes first, then baseline, "
             "baseline_matched, no_contact) in one process after an untimed "
             "warm-up; "
