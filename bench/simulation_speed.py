@@ -46,10 +46,11 @@ every run (``os.getloadavg()``) and the ratios (same process, same round) matter
   machine's speed drifts by tens of percent within a minute, so whole runs measured 20 s apart (the rounds above)
   can disagree by 15 % from round to round; the chunked ratio is the steadier measure of the same target.
 
-* ``separate`` (after those, as many rounds): the full diagram and ``baseline_matched`` each built in a fresh
-  process of its own (``multiprocessing`` spawn: one diagram per heap, as in a user's run), the two advanced in
-  lockstep 0.25 s chunks (which one goes first alternates), thread CPU per diagram.  This is the measure the
-  target is judged on: it keeps the chunked ratio's same machine conditions without its build-order effect.
+* ``separate`` (after those, as many rounds): ``full``, ``full_removal`` and ``baseline_matched`` each built in a
+  fresh process of its own (``multiprocessing`` spawn: one diagram per heap, as in a user's run), the three
+  advanced in lockstep 0.25 s chunks (which one goes first rotates), thread CPU per diagram.  This is the measure
+  both targets (full / baseline_matched, full_removal / full) are judged on: it keeps the chunked ratio's same
+  machine conditions without its build-order effect.
 
 Per-step cost = wall / (simulated / plant time step) in us per 1 ms plant step.
 """
@@ -393,11 +394,14 @@ def chunked_round(scenario: Scenario, skill, traj, q_start, kp: float, span: flo
 
 
 def _lockstep_worker(conn, which: str, kp: float, t_knots, q_knots, q_start) -> None:
-    """A process of its own for one diagram (``full`` or ``baseline_matched``): build it, say ready, then advance
-    to each time the parent sends and answer with that chunk's thread CPU; None ends it."""
+    """A process of its own for one diagram (``full``, ``full_removal`` or ``baseline_matched``): build it, say
+    ready, then advance to each time the parent sends and answer with that chunk's thread CPU; None ends it."""
     scenario = Scenario()
-    if which == "full":
-        gd = build_grinding_diagram(scenario, skill_from_scenario(scenario))
+    if which in ("full", "full_removal"):
+        skill = skill_from_scenario(scenario)
+        if which == "full_removal":
+            scenario = dc.replace(scenario, removal=dc.replace(scenario.removal, enabled=True))
+        gd = build_grinding_diagram(scenario, skill)
         sim = Simulator(gd.diagram)
         ApplySimulatorConfig(scenario.simulator_config, sim)
         gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa,
@@ -417,14 +421,17 @@ def _lockstep_worker(conn, which: str, kp: float, t_knots, q_knots, q_start) -> 
         conn.send(time.thread_time() - c0)
 
 
+SEPARATE = ("full", "full_removal", "baseline_matched")
+
+
 def separate_round(path: dict, kp: float, span: float, k: int) -> dict:
-    """One round of the ``separate`` ratio: the full diagram and ``baseline_matched`` each in a fresh process (a
-    heap of its own, as in a user's run), advanced in lockstep CHUNK pieces, the two alternating which goes first;
-    thread CPU per diagram."""
+    """One round of the ``separate`` ratios: the full diagram, the one with removal and ``baseline_matched`` each in
+    a fresh process (a heap of its own, as in a user's run), advanced in lockstep CHUNK pieces, which one goes first
+    rotating; thread CPU per diagram."""
     la = loadavg()
     ctx = mp.get_context("spawn")
     procs, conns = [], []
-    for which in ("full", "baseline_matched"):
+    for which in SEPARATE:
         parent, child = ctx.Pipe()
         proc = ctx.Process(target=_lockstep_worker, args=(child, which, kp, path["t"], path["q"], path["q"][0]))
         proc.start()
@@ -434,10 +441,11 @@ def separate_round(path: dict, kp: float, span: float, k: int) -> dict:
         for conn in conns:
             if conn.recv() != "ready":
                 raise RuntimeError("separate: a worker did not get ready")
-        cpu, t, n = [0.0, 0.0], 0.0, 0
+        cpu, t, n = [0.0] * len(SEPARATE), 0.0, 0
         while t < span - 1e-9:
             t, n = min(span, t + CHUNK), n + 1
-            for i in ((n + k) % 2, 1 - (n + k) % 2):
+            for j in range(len(SEPARATE)):
+                i = (n + k + j) % len(SEPARATE)
                 conns[i].send(t)
                 cpu[i] += conns[i].recv()
     finally:
@@ -445,8 +453,11 @@ def separate_round(path: dict, kp: float, span: float, k: int) -> dict:
             conn.send(None)
         for proc in procs:
             proc.join(60)
-    return {"round": k, "load_avg": la, "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1],
-            "ratio": cpu[0] / cpu[1]}
+    out = {"round": k, "load_avg": la, "simulated_s": span}
+    out.update({f"{name}_cpu_s": c for name, c in zip(SEPARATE, cpu)})
+    out["ratio"] = out["full_cpu_s"] / out["baseline_matched_cpu_s"]
+    out["removal_ratio"] = out["full_removal_cpu_s"] / out["full_cpu_s"]
+    return out
 
 
 def main(argv=None) -> int:
@@ -528,8 +539,9 @@ def main(argv=None) -> int:
     separate = []
     for rnd in range(n_chunked):
         separate.append(separate_round(path_m, kps["baseline_matched"], span_full, rnd))
-        print(f"  separate round {rnd + 1}/{n_chunked}: full / baseline_matched {separate[-1]['ratio']:.3f} "
-              f"({clock():.0f} s, load {loadavg()})", flush=True)
+        print(f"  separate round {rnd + 1}/{n_chunked}: full / baseline_matched {separate[-1]['ratio']:.3f}, "
+              f"full_removal / full {separate[-1]['removal_ratio']:.3f} ({clock():.0f} s, load {loadavg()})",
+              flush=True)
     load["end_of_separate_rounds"] = loadavg()
 
     for r in runs:
@@ -576,6 +588,8 @@ def main(argv=None) -> int:
         "full_over_baseline_matched_per_step_cpu": per_round("full", "baseline_matched", "cpu_us_per_step"),
         "full_over_baseline_matched_separate_cpu": {"median": float(np.median([c["ratio"] for c in separate])),
                                                     "rounds": [c["ratio"] for c in separate]},
+        "full_removal_over_full_separate_cpu": {"median": float(np.median([c["removal_ratio"] for c in separate])),
+                                                "rounds": [c["removal_ratio"] for c in separate]},
         "full_over_baseline_matched_chunked_cpu": {
             "median": float(np.median([c["ratio"] for c in chunked])), "rounds": [c["ratio"] for c in chunked],
             "median_by_built_first": {first: float(np.median([c["ratio"] for c in chunked
@@ -630,9 +644,11 @@ def main(argv=None) -> int:
           f"{'met' if rse['median'] <= RATIO_TARGET else 'NOT met'} ({rse['median']:.2f}x; baseline_matched kp "
           f"{calibration['kp']:.0f}: {calibration['force_at_kp_N']:.2f} N, target {calibration['target_force_N']:.2f} N)")
     rr, rrc = ratios["full_removal_over_full_per_step"], ratios["full_removal_over_full_per_step_cpu"]
-    print(f"  removal adds (full_removal / full, target <= {REMOVAL_TARGET:g}): {rrc['median']:.2f}x on CPU time "
-          f"(rounds {[round(v, 2) for v in rrc['rounds']]}), {rr['median']:.2f}x wall: "
-          f"{'met' if rrc['median'] <= REMOVAL_TARGET else 'NOT met'}")
+    rrs = ratios["full_removal_over_full_separate_cpu"]
+    print(f"  removal adds (full_removal / full, target <= {REMOVAL_TARGET:g}, on the separate ratio): "
+          f"{rrs['median']:.3f}x (rounds {[round(v, 3) for v in rrs['rounds']]}): "
+          f"{'met' if rrs['median'] <= REMOVAL_TARGET else 'NOT met'}; sequential rounds {rrc['median']:.2f}x on CPU "
+          f"time (rounds {[round(v, 2) for v in rrc['rounds']]}), {rr['median']:.2f}x wall")
     print(f"  full RTF {by['full']['rtf']:.2f} (target >= {RTF_TARGET:g}: "
           f"{'met' if by['full']['rtf'] >= RTF_TARGET else 'NOT met'}); build {by['full']['build_s']:.2f} s "
           f"(skill fit {fit_s:.3f} s, baseline IK of {path0['poses']} poses {trajs[PRESS_DEPTH][1]:.1f} s)")
@@ -677,6 +693,9 @@ def main(argv=None) -> int:
                     "full_removal_over_full_le_1.3_cpu": {
                         "ratio": ratios["full_removal_over_full_per_step_cpu"]["median"],
                         "met": ratios["full_removal_over_full_per_step_cpu"]["median"] <= REMOVAL_TARGET},
+                    "full_removal_over_full_le_1.3_separate_cpu": {
+                        "ratio": ratios["full_removal_over_full_separate_cpu"]["median"],
+                        "met": ratios["full_removal_over_full_separate_cpu"]["median"] <= REMOVAL_TARGET},
                     "full_over_baseline_matched_le_1.3_sequential_cpu": {
                         "ratio": ratios["full_over_baseline_matched_per_step_cpu"]["median"],
                         "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET},

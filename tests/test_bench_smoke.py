@@ -72,9 +72,10 @@ def test_simulation_speed_quick(tmp_path):
                                    for c in data["chunked"])
     assert "full_over_baseline_matched_le_1.3_chunked_cpu" in data["targets"]
     # the separate ratio: each diagram in a process of its own, both advanced over the same span
-    assert data["separate"] and all(c["full_cpu_s"] > 0.0 and c["baseline_matched_cpu_s"] > 0.0
-                                    for c in data["separate"])
-    assert "full_over_baseline_matched_le_1.3_separate_cpu" in data["targets"]
+    assert data["separate"] and all(c["full_cpu_s"] > 0.0 and c["full_removal_cpu_s"] > 0.0
+                                    and c["baseline_matched_cpu_s"] > 0.0 for c in data["separate"])
+    assert {"full_over_baseline_matched_le_1.3_separate_cpu",
+            "full_removal_over_full_le_1.3_separate_cpu"} <= set(data["targets"])
 
 
 def test_surface_encoding_quick(tmp_path):
