@@ -687,24 +687,20 @@ def main(argv=None) -> int:
         "ratios": ratios,
         "calibration": calibration,
         "targets": {"full_rtf_ge_2": {"rtf": by["full"]["rtf"], "met": by["full"]["rtf"] >= RTF_TARGET},
-                    "full_over_baseline_matched_le_1.3_sequential_wall": {
-                        "ratio": ratios["full_over_baseline_matched_per_step"]["median"],
-                        "met": ratios["full_over_baseline_matched_per_step"]["median"] <= RATIO_TARGET},
-                    "full_removal_over_full_le_1.3_cpu": {
-                        "ratio": ratios["full_removal_over_full_per_step_cpu"]["median"],
-                        "met": ratios["full_removal_over_full_per_step_cpu"]["median"] <= REMOVAL_TARGET},
-                    "full_removal_over_full_le_1.3_separate_cpu": {
-                        "ratio": ratios["full_removal_over_full_separate_cpu"]["median"],
-                        "met": ratios["full_removal_over_full_separate_cpu"]["median"] <= REMOVAL_TARGET},
-                    "full_over_baseline_matched_le_1.3_sequential_cpu": {
-                        "ratio": ratios["full_over_baseline_matched_per_step_cpu"]["median"],
-                        "met": ratios["full_over_baseline_matched_per_step_cpu"]["median"] <= RATIO_TARGET},
-                    "full_over_baseline_matched_le_1.3_separate_cpu": {
-                        "ratio": ratios["full_over_baseline_matched_separate_cpu"]["median"],
-                        "met": ratios["full_over_baseline_matched_separate_cpu"]["median"] <= RATIO_TARGET},
-                    "full_over_baseline_matched_le_1.3_chunked_cpu": {
-                        "ratio": ratios["full_over_baseline_matched_chunked_cpu"]["median"],
-                        "met": ratios["full_over_baseline_matched_chunked_cpu"]["median"] <= RATIO_TARGET}},
+                    **{name: {"ratio": ratios[key]["median"], "met": ratios[key]["median"] <= limit}
+                       for name, key, limit in (
+                           ("full_over_baseline_matched_le_1.3_sequential_wall", "full_over_baseline_matched_per_step",
+                            RATIO_TARGET),
+                           ("full_removal_over_full_le_1.3_cpu", "full_removal_over_full_per_step_cpu",
+                            REMOVAL_TARGET),
+                           ("full_removal_over_full_le_1.3_separate_cpu", "full_removal_over_full_separate_cpu",
+                            REMOVAL_TARGET),
+                           ("full_over_baseline_matched_le_1.3_sequential_cpu",
+                            "full_over_baseline_matched_per_step_cpu", RATIO_TARGET),
+                           ("full_over_baseline_matched_le_1.3_separate_cpu", "full_over_baseline_matched_separate_cpu",
+                            RATIO_TARGET),
+                           ("full_over_baseline_matched_le_1.3_chunked_cpu", "full_over_baseline_matched_chunked_cpu",
+                            RATIO_TARGET))}},
         "chunked": chunked,
         "separate": separate,
         "baseline_diagnostics": diagnostics,
