@@ -355,29 +355,33 @@ def run_full(config: str, scenario: Scenario, skill, rnd: int, quick: bool) -> d
     return row
 
 
+def full_simulator(scenario: Scenario, skill) -> Simulator:
+    """A Simulator of the full diagram of ``scenario``, set up as ``simulate`` does (not initialized)."""
+    gd = build_grinding_diagram(scenario, skill)
+    sim = Simulator(gd.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, sim)
+    gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa, gd.q0)
+    return sim
+
+
+def baseline_simulator(scenario: Scenario, traj, q_start, kp: float) -> Simulator:
+    """A Simulator of the pressing baseline on ``traj`` from ``q_start`` (not initialized)."""
+    b = build_baseline(scenario, traj, q_start, kp)
+    sim = Simulator(b["diagram"])
+    b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(sim.get_mutable_context()), b["station"].iiwa,
+                            b["q_start"])
+    return sim
+
+
 def chunked_round(scenario: Scenario, skill, traj, q_start, kp: float, span: float, k: int) -> dict:
-    """One round of the ``chunked`` ratio: a fresh full diagram (set up as ``simulate`` does) and a fresh
-    ``baseline_matched`` (which one is built first alternates by round: of two identical diagrams the one built
-    second ran 1-2 % cheaper, see bench/step_vs_ref.py), advanced in alternating CHUNK pieces to ``span``; thread
-    CPU per diagram."""
+    """One round of the ``chunked`` ratio: a fresh full diagram and a fresh ``baseline_matched`` (which one is
+    built first alternates by round: of two identical diagrams the one built second ran 1-2 % cheaper, see
+    bench/step_vs_ref.py), advanced in alternating CHUNK pieces to ``span``; thread CPU per diagram."""
     la = loadavg()
-
-    def full():
-        gd = build_grinding_diagram(scenario, skill)
-        sim = Simulator(gd.diagram)
-        ApplySimulatorConfig(scenario.simulator_config, sim)
-        gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa,
-                              gd.q0)
-        return sim
-
-    def baseline():
-        b = build_baseline(scenario, traj, q_start, kp)
-        sim = Simulator(b["diagram"])
-        b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(sim.get_mutable_context()),
-                                b["station"].iiwa, b["q_start"])
-        return sim
-
-    sims = [full(), baseline()] if k % 2 == 0 else [baseline(), full()][::-1]
+    if k % 2 == 0:
+        sims = [full_simulator(scenario, skill), baseline_simulator(scenario, traj, q_start, kp)]
+    else:
+        sims = [baseline_simulator(scenario, traj, q_start, kp), full_simulator(scenario, skill)][::-1]
     for sim in sims:
         sim.Initialize()
     cpu, t, n = [0.0, 0.0], 0.0, 0
@@ -397,21 +401,14 @@ def _lockstep_worker(conn, which: str, kp: float, t_knots, q_knots, q_start) -> 
     """A process of its own for one diagram (``full``, ``full_removal`` or ``baseline_matched``): build it, say
     ready, then advance to each time the parent sends and answer with that chunk's thread CPU; None ends it."""
     scenario = Scenario()
-    if which in ("full", "full_removal"):
+    if which == "baseline_matched":
+        traj = PiecewisePolynomial.CubicShapePreserving(t_knots, q_knots.T, zero_end_point_derivatives=True)
+        sim = baseline_simulator(scenario, traj, q_start, kp)
+    else:
         skill = skill_from_scenario(scenario)
         if which == "full_removal":
             scenario = dc.replace(scenario, removal=dc.replace(scenario.removal, enabled=True))
-        gd = build_grinding_diagram(scenario, skill)
-        sim = Simulator(gd.diagram)
-        ApplySimulatorConfig(scenario.simulator_config, sim)
-        gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa,
-                              gd.q0)
-    else:
-        traj = PiecewisePolynomial.CubicShapePreserving(t_knots, q_knots.T, zero_end_point_derivatives=True)
-        b = build_baseline(scenario, traj, q_start, kp)
-        sim = Simulator(b["diagram"])
-        b["plant"].SetPositions(b["plant"].GetMyMutableContextFromRoot(sim.get_mutable_context()),
-                                b["station"].iiwa, b["q_start"])
+        sim = full_simulator(scenario, skill)
     sim.Initialize()
     gc.collect()
     conn.send("ready")
@@ -450,7 +447,10 @@ def separate_round(path: dict, kp: float, span: float, k: int) -> dict:
                 cpu[i] += conns[i].recv()
     finally:
         for conn in conns:
-            conn.send(None)
+            try:
+                conn.send(None)
+            except OSError:  # that worker has already died (its error is what the parent saw)
+                pass
         for proc in procs:
             proc.join(60)
     out = {"round": k, "load_avg": la, "simulated_s": span}
