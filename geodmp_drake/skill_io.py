@@ -11,6 +11,7 @@ import numpy as np
 from .demonstration import LengthSamples
 from .primitives import AlDmp, ForceRbf, GeoDmp
 from .reversals import Reversal
+from .timing import check_pose_fraction
 
 __all__ = ["save_skill", "load_skill"]
 
@@ -74,10 +75,8 @@ def load_skill(cls, path):
                 geodesic_length=float(sc[2]), length_scale=float(sc[3]), duration=float(sc[4]),
                 reversals=tuple(Reversal(*map(float, r)) for r in part["samples"].get("reversals", np.zeros((0, 6)))),
                 pose_fraction=part["samples"].get("pose_fraction"))
-            pf = skill.samples.pose_fraction
-            if pf is not None and (pf.shape != skill.samples.sigma.shape or not np.all((pf > 0.0) & (pf <= 1.0))):
-                raise ValueError(f"samples.pose_fraction: expected {skill.samples.sigma.shape} values in (0, 1], "
-                                 f"got shape {pf.shape}")
+            if skill.samples.pose_fraction is not None:
+                check_pose_fraction(skill.samples.pose_fraction, skill.samples.sigma.shape, "samples.pose_fraction")
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             # a truncated file, a foreign config or a corrupted field: say which file, not a bare KeyError
             raise ValueError(f"path: {str(path)!r} is not a complete {name}: {type(exc).__name__}: {exc}") from None

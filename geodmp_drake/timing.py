@@ -18,7 +18,16 @@ import math
 import numpy as np
 
 __all__ = ["phase_rate_limit", "rate_profile", "time_parametrize", "times_from_rates", "PhaseIntegrator", "check_rates",
-           "pose_tracking_error", "tool_axis_offset"]
+           "check_pose_fraction", "pose_tracking_error", "tool_axis_offset"]
+
+
+def check_pose_fraction(values, shape: tuple, name: str = "pose_fraction") -> np.ndarray:
+    """``values`` as a float array if it has ``shape`` and every entry is in (0, 1] (the pose-path share of the
+    phase's metric, :func:`rate_profile`), else ValueError naming ``name``."""
+    values = np.asarray(values, dtype=float)
+    if values.shape != shape or not np.all((values > 0.0) & (values <= 1.0)):
+        raise ValueError(f"{name}: expected {shape} values in (0, 1], got shape {values.shape}")
+    return values
 
 
 def check_rates(feed_rate: float, max_angular_rate: float, max_acceleration: float | None = None) -> None:
@@ -52,10 +61,7 @@ def rate_profile(sigma: np.ndarray, translation_rate: np.ndarray, rotation_rate:
     check_rates(feed_rate, max_angular_rate, max_acceleration)
     sigma = np.asarray(sigma, dtype=float)
     if pose_fraction is not None:
-        pose_fraction = np.asarray(pose_fraction, dtype=float)
-        if pose_fraction.shape != sigma.shape or not np.all((pose_fraction > 0.0) & (pose_fraction <= 1.0)):
-            raise ValueError(f"pose_fraction: expected {sigma.shape} values in (0, 1], got shape "
-                             f"{pose_fraction.shape}")
+        pose_fraction = check_pose_fraction(pose_fraction, sigma.shape)
         if np.all(pose_fraction == 1.0):
             pose_fraction = None
     if pose_fraction is not None:
@@ -182,10 +188,7 @@ class PhaseIntegrator:
         if not np.isfinite(acceleration) or acceleration <= 0.0:
             raise ValueError(f"acceleration: expected a finite value > 0, got {acceleration}")
         if pose_fraction is not None:
-            pose_fraction = np.asarray(pose_fraction, dtype=float)
-            if pose_fraction.shape != self.sigma.shape or not np.all((pose_fraction > 0.0) & (pose_fraction <= 1.0)):
-                raise ValueError(f"pose_fraction: expected {self.sigma.shape} values in (0, 1], got shape "
-                                 f"{pose_fraction.shape}")
+            pose_fraction = check_pose_fraction(pose_fraction, self.sigma.shape)
         self._fraction_list = None if pose_fraction is None else pose_fraction.tolist()
         self.profile = np.asarray(profile, dtype=float)
         self._profile2 = self.profile ** 2
