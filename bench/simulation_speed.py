@@ -355,13 +355,14 @@ def run_full(config: str, scenario: Scenario, skill, rnd: int, quick: bool) -> d
     return row
 
 
-def full_simulator(scenario: Scenario, skill) -> Simulator:
-    """A Simulator of the full diagram of ``scenario``, set up as ``simulate`` does (not initialized)."""
+def full_simulator(scenario: Scenario, skill, return_diagram: bool = False):
+    """A Simulator of the full diagram of ``scenario``, set up as ``simulate`` does (not initialized); with
+    ``return_diagram``, ``(simulator, GrindingDiagram)``."""
     gd = build_grinding_diagram(scenario, skill)
     sim = Simulator(gd.diagram)
     ApplySimulatorConfig(scenario.simulator_config, sim)
     gd.plant.SetPositions(gd.plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), gd.station.iiwa, gd.q0)
-    return sim
+    return (sim, gd) if return_diagram else sim
 
 
 def baseline_simulator(scenario: Scenario, traj, q_start, kp: float) -> Simulator:

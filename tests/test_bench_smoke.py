@@ -78,6 +78,19 @@ def test_simulation_speed_quick(tmp_path):
             "full_removal_over_full_le_1.3_separate_cpu"} <= set(data["targets"])
 
 
+def test_control_cost_quick(tmp_path):
+    proc = _run("control_cost.py", tmp_path)
+    data = json.loads((tmp_path / "control_cost.json").read_text())
+    for key in ("span_s", "rounds", "medians", "by_step_median_us", "replay_contact_log_max_deviation", "environment"):
+        assert key in data, key
+    # the replay is the full run's motion and contact bit for bit (what makes full - replay the control chain's cost)
+    assert data["replay_contact_log_max_deviation"] == 0.0
+    r = data["rounds"][0]
+    assert all(r[f"{k}_us_per_step"] > 0.0 for k in ("full", "replay", "baseline_matched"))
+    assert len(r["by_step_us"]["full"]) == 4 and all(v > 0.0 for v in r["by_step_us"]["replay"])
+    assert "the control chain (full - replay)" in proc.stdout
+
+
 def test_surface_encoding_quick(tmp_path):
     proc = _run("surface_encoding.py", tmp_path)
     data = json.loads((tmp_path / "surface_encoding.json").read_text())
