@@ -8,12 +8,15 @@ skill) are simulated from 0 to ``--end`` s in alternating 0.25 s chunks (which o
 the thread CPU time (``time.thread_time``) of each after ``--start`` is summed.  Every log of the run
 (``GrindingDiagram.loggers``) is compared element by element: the largest difference relative to the largest
 magnitude of the reference's log.  Each round builds both diagrams afresh, which one first alternating by round
-(of two identical diagrams, the one built second ran 1-2 % cheaper).  Table and JSON
-(``bench/results/step_vs_ref.json``): the CPU ratio this / reference per round, and the logs' differences.
+(of two identical diagrams, the one built second ran 1-2 % cheaper).  With ``--separate`` each round builds the two
+in fresh spawned processes instead (one diagram per heap, each importing its own checkout's package; no build
+order to alternate), advanced in the same lockstep chunks.  Table and JSON (``bench/results/step_vs_ref.json``):
+the CPU ratio this / reference per round, and the logs' differences.
 """
 from __future__ import annotations
 
 import importlib
+import multiprocessing as mp
 import os
 import shutil
 import sys
@@ -56,17 +59,75 @@ def one_round(start: float, end: float, k: int) -> dict:
             runs[i][1].AdvanceTo(t)
             if t > start + 1e-9:
                 cpu[i] += time.thread_time() - c0
+    diffs = _log_differences(*({name: gd.loggers[name].FindLog(sim.get_context()).data() for name in gd.loggers}
+                               for gd, sim in runs))
+    steps = (end - start) / runs[0][0].scenario.plant_config.time_step
+    return {"load_average": load, "this_us_per_step": 1e6 * cpu[0] / steps, "ref_us_per_step": 1e6 * cpu[1] / steps,
+            "ratio": cpu[0] / cpu[1], "logs": diffs}
+
+
+def _log_differences(this_logs: dict, ref_logs: dict) -> dict:
     diffs = {}
-    for name in runs[0][0].loggers:
-        this, ref = (gd.loggers[name].FindLog(sim.get_context()).data() for gd, sim in runs)
-        if this.shape != ref.shape:
+    for name, this in this_logs.items():
+        ref = ref_logs.get(name)
+        if ref is None or this.shape != ref.shape:
             diffs[name] = {"identical": False, "relative": float("inf")}
             continue
         rel = float(np.abs(this - ref).max() / max(float(np.abs(ref).max()), 1e-300))
         diffs[name] = {"identical": bool(np.array_equal(this, ref)), "relative": rel}
-    steps = (end - start) / runs[0][0].scenario.plant_config.time_step
+    return diffs
+
+
+def _separate_worker(conn, checkout: str) -> None:
+    """The chamfer diagram of ``checkout``'s package in this process: build, say ready, advance to each time sent
+    (answering with the chunk's thread CPU), and on None send the logs."""
+    for name in [m for m in sys.modules if m == "geodmp_drake" or m.startswith("geodmp_drake.")]:
+        del sys.modules[name]  # the bench's own imports came from this checkout; the worker's must be its own
+    sys.path.insert(0, checkout)
+    package = importlib.import_module("geodmp_drake")
+    if not Path(package.__file__).resolve().is_relative_to(Path(checkout).resolve()):
+        raise RuntimeError(f"geodmp_drake came from {package.__file__}, not from {checkout}")
+    gd, sim = _build("geodmp_drake")
+    conn.send("ready")
+    while (t := conn.recv()) is not None:
+        c0 = time.thread_time()
+        sim.AdvanceTo(t)
+        conn.send(time.thread_time() - c0)
+    conn.send({name: np.asarray(lg.FindLog(sim.get_context()).data()).copy() for name, lg in gd.loggers.items()})
+
+
+def separate_round(this: Path, ref: Path, start: float, end: float, k: int) -> dict:
+    ctx = mp.get_context("spawn")
+    procs, conns = [], []
+    for checkout in (this, ref):
+        parent, child = ctx.Pipe()
+        proc = ctx.Process(target=_separate_worker, args=(child, str(checkout)))
+        proc.start()
+        procs.append(proc)
+        conns.append(parent)
+    try:
+        for conn in conns:
+            if not conn.poll(600) or conn.recv() != "ready":
+                raise RuntimeError("--separate: a worker did not get ready")
+        load = os.getloadavg()
+        cpu, t = [0.0, 0.0], 0.0
+        while t < end - 1e-9:
+            t = min(end, t + CHUNK)
+            first = (int(round(t / CHUNK)) + k) % 2
+            for i in (first, 1 - first):
+                conns[i].send(t)
+                dt = conns[i].recv()
+                if t > start + 1e-9:
+                    cpu[i] += dt
+        for conn in conns:
+            conn.send(None)
+        logs = [conn.recv() for conn in conns]
+    finally:
+        for proc in procs:
+            proc.join(60)
+    steps = (end - start) / 1e-3
     return {"load_average": load, "this_us_per_step": 1e6 * cpu[0] / steps, "ref_us_per_step": 1e6 * cpu[1] / steps,
-            "ratio": cpu[0] / cpu[1], "logs": diffs}
+            "ratio": cpu[0] / cpu[1], "logs": _log_differences(*logs)}
 
 
 def main(argv=None) -> int:
@@ -75,6 +136,7 @@ def main(argv=None) -> int:
     ap.add_argument("--start", type=float, default=2.0, help="CPU time summed after this simulated time [s]")
     ap.add_argument("--end", type=float, default=8.0, help="simulated time [s]")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--separate", action="store_true", help="each diagram in a fresh process of its own")
     args = ap.parse_args(argv)
     ref = Path(args.ref)
     if not (ref / "geodmp_drake").is_dir() or not (ref / "models").is_dir():
@@ -83,11 +145,15 @@ def main(argv=None) -> int:
         raise SystemExit(f"--start/--end/--rounds: expected 0 <= start < end and rounds >= 1, "
                          f"got {args.start}, {args.end}, {args.rounds}")
     C.seed_everything()
-    with tempfile.TemporaryDirectory() as tmp:
-        shutil.copytree(ref / "geodmp_drake", Path(tmp) / REF, ignore=shutil.ignore_patterns("__pycache__"))
-        os.symlink((ref / "models").resolve(), Path(tmp) / "models")
-        sys.path.insert(0, tmp)
-        rounds = [one_round(args.start, args.end, k) for k in range(args.rounds)]
+    if args.separate:
+        this = Path(__file__).resolve().parent.parent
+        rounds = [separate_round(this, ref, args.start, args.end, k) for k in range(args.rounds)]
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            shutil.copytree(ref / "geodmp_drake", Path(tmp) / REF, ignore=shutil.ignore_patterns("__pycache__"))
+            os.symlink((ref / "models").resolve(), Path(tmp) / "models")
+            sys.path.insert(0, tmp)
+            rounds = [one_round(args.start, args.end, k) for k in range(args.rounds)]
     worst = {name: max(r["logs"][name]["relative"] for r in rounds) for name in rounds[0]["logs"]}
     print(f"\nThread CPU per 1 ms plant step, {args.start:g}-{args.end:g} s of the chamfer, this checkout / {ref}")
     print(C.table([{"round": str(k + 1), "load": f"{r['load_average'][0]:.1f}", **r} for k, r in enumerate(rounds)],
@@ -100,7 +166,8 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     C.write_json(out / "step_vs_ref.json", {
-        "benchmark": "step_vs_ref", "ref": str(ref), "span_s": [args.start, args.end], "rounds": rounds,
+        "benchmark": "step_vs_ref", "ref": str(ref), "separate": args.separate, "span_s": [args.start, args.end],
+        "rounds": rounds,
         "median_ratio": ratios[len(ratios) // 2], "worst_relative_log_difference": worst,
         "environment": C.environment()})
     print(f"  wrote {out / 'step_vs_ref.json'}")
