@@ -223,3 +223,80 @@ def chamfer_experiment_case(span: float):
     write_csv(csv, practiced_operator_demonstration(edge_geometry(base.workpiece), base.workpiece_position))
     sc = dc.replace(base, demonstration=str(csv), duration=span)
     return sc, skill_from_scenario(sc)
+
+
+# ------------------------------------------------------------------ diagrams in processes of their own, in lockstep
+
+class Lockstep:
+    """Simulators in fresh spawned processes (one diagram per heap), advanced in lockstep chunks.
+
+        with Lockstep(worker, [(args of one), (args of another)]) as ls:
+            cpu = ls.advance(t0, t1, chunk, k)        # thread CPU [s] per worker over (t0, t1]
+            reply = ls.ask(i, ("name", ...))          # a worker's own request
+
+    ``worker(conn, *args)`` builds its simulator, sends "ready" and then calls :func:`serve_lockstep`.  Leaving the
+    block ends every worker (a dead one's error is what the parent saw) and joins them.
+    """
+
+    def __init__(self, worker, arg_tuples: list[tuple], ready_timeout: float = 600.0):
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self.procs, self.conns = [], []
+        for args in arg_tuples:
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(target=worker, args=(child, *args))
+            proc.start()
+            self.procs.append(proc)
+            self.conns.append(parent)
+        self._timeout = ready_timeout
+
+    def __enter__(self) -> "Lockstep":
+        try:
+            for i, conn in enumerate(self.conns):
+                if not conn.poll(self._timeout) or conn.recv() != "ready":
+                    raise RuntimeError(f"lockstep: worker {i} did not get ready")
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for conn in self.conns:
+            try:
+                conn.send(None)
+            except OSError:  # that worker has already died
+                pass
+        for proc in self.procs:
+            proc.join(60)
+
+    def ask(self, i: int, message):
+        self.conns[i].send(message)
+        return self.conns[i].recv()
+
+    def advance(self, t0: float, t1: float, chunk: float, k: int = 0, count_after: float | None = None) -> list:
+        """Every worker advanced from ``t0`` to ``t1`` in ``chunk`` pieces, one after the other (which one goes
+        first rotates with the chunk and with ``k``); each one's thread CPU summed over the chunks that end after
+        ``count_after`` (default: all)."""
+        n_workers = len(self.conns)
+        cpu, t, n = [0.0] * n_workers, t0, 0
+        while t < t1 - 1e-9:
+            t, n = min(t1, t + chunk), n + 1
+            for j in range(n_workers):
+                i = (n + k + j) % n_workers
+                dt = self.ask(i, t)
+                if count_after is None or t > count_after + 1e-9:
+                    cpu[i] += dt
+        return cpu
+
+
+def serve_lockstep(conn, sim, handlers: dict | None = None) -> None:
+    """A :class:`Lockstep` worker's loop: a float t advances ``sim`` to t and answers with that chunk's thread CPU
+    [s]; a tuple ``(name, *args)`` answers with ``handlers[name](*args)``; None ends it."""
+    while (message := conn.recv()) is not None:
+        if isinstance(message, tuple):
+            conn.send(handlers[message[0]](*message[1:]))
+            continue
+        c0 = time.thread_time()
+        sim.AdvanceTo(message)
+        conn.send(time.thread_time() - c0)

@@ -25,7 +25,6 @@ with the totals.  Table and JSON (``control_cost.json``): us of thread CPU per 1
 from __future__ import annotations
 
 import gc
-import multiprocessing as mp
 import statistics
 import sys
 import time
@@ -85,9 +84,10 @@ def replay_simulator(scenario: Scenario, traj, q0):
 
 
 def _worker(conn, kind: str, kp: float, start: float, t_end: float) -> None:
-    """One diagram in a process of its own: build, simulate to ``start``, say ready; then ``("chunk", t)`` answers
-    with the thread CPU of advancing to t, ``("steps", t, n)`` with the CPU summed by place in a period of n plant
-    steps, ``("check",)`` with the replay's largest contact-log difference from the full run (None otherwise)."""
+    """One diagram in a process of its own (a :class:`_common.Lockstep` worker): build, simulate to ``start``, say
+    ready; ``("steps", t, n)`` answers with the CPU of advancing to t one plant step per call, summed by place in a
+    period of n steps; ``("check",)`` with the replay's largest contact-log difference from the full run (None for
+    the others)."""
     scenario = Scenario()
     skill = skill_from_scenario(scenario)
     h = scenario.plant_config.time_step
@@ -105,64 +105,34 @@ def _worker(conn, kind: str, kp: float, start: float, t_end: float) -> None:
     sim.Initialize()
     sim.AdvanceTo(start)
     gc.collect()
-    conn.send("ready")
-    while (msg := conn.recv()) is not None:
-        if msg[0] == "chunk":
+
+    def steps(t: float, n: int) -> list:
+        sums = [0.0] * n
+        k = int(round(sim.get_context().get_time() / h))
+        while (k + 1) * h <= t + 1e-12:
             c0 = time.thread_time()
-            sim.AdvanceTo(msg[1])
-            conn.send(time.thread_time() - c0)
-        elif msg[0] == "steps":
-            n, sums = msg[2], [0.0] * msg[2]
-            k = int(round(sim.get_context().get_time() / h))
-            while (k + 1) * h <= msg[1] + 1e-12:
-                c0 = time.thread_time()
-                sim.AdvanceTo((k + 1) * h)
-                sums[k % n] += time.thread_time() - c0
-                k += 1
-            conn.send(sums)
-        else:
-            if log is None:
-                conn.send(None)
-                continue
-            got = np.asarray(log.FindLog(sim.get_context()).data())
-            m = got.shape[1]
-            conn.send(float(np.max(np.abs(got - reference[:, :m]))) if reference.shape[1] >= m else float("inf"))
+            sim.AdvanceTo((k + 1) * h)
+            sums[k % n] += time.thread_time() - c0
+            k += 1
+        return sums
+
+    def check():
+        if log is None:
+            return None
+        got = np.asarray(log.FindLog(sim.get_context()).data())
+        m = got.shape[1]
+        return float(np.max(np.abs(got - reference[:, :m]))) if reference.shape[1] >= m else float("inf")
+
+    conn.send("ready")
+    C.serve_lockstep(conn, sim, {"steps": steps, "check": check})
 
 
 def one_round(k: int, kp: float, start: float, end: float, per_period: int) -> dict:
-    ctx = mp.get_context("spawn")
-    procs, conns = [], []
-    for kind in KINDS:
-        parent, child = ctx.Pipe()
-        proc = ctx.Process(target=_worker, args=(child, kind, kp, start, end + BY_STEP_SPAN))
-        proc.start()
-        procs.append(proc)
-        conns.append(parent)
-    try:
-        for kind, conn in zip(KINDS, conns):
-            if not conn.poll(600) or conn.recv() != "ready":
-                raise RuntimeError(f"{kind}: the worker did not get ready")
-        cpu, t, n = [0.0] * len(KINDS), start, 0
-        while t < end - 1e-9:
-            t, n = min(end, t + CHUNK), n + 1
-            for j in range(len(KINDS)):
-                i = (n + k + j) % len(KINDS)
-                conns[i].send(("chunk", t))
-                cpu[i] += conns[i].recv()
-        by_step = {}
-        for kind, conn in zip(KINDS[:2], conns):  # one after the other: a second each
-            conn.send(("steps", end + BY_STEP_SPAN, per_period))
-            by_step[kind] = conn.recv()
-        conns[1].send(("check",))
-        deviation = conns[1].recv()
-    finally:
-        for conn in conns:
-            try:
-                conn.send(None)
-            except OSError:  # that worker has already died (its error is what the parent saw)
-                pass
-        for proc in procs:
-            proc.join(60)
+    with C.Lockstep(_worker, [(kind, kp, start, end + BY_STEP_SPAN) for kind in KINDS]) as ls:
+        cpu = ls.advance(start, end, CHUNK, k)
+        # one after the other: a second each
+        by_step = {kind: ls.ask(i, ("steps", end + BY_STEP_SPAN, per_period)) for i, kind in enumerate(KINDS[:2])}
+        deviation = ls.ask(1, ("check",))
     steps = round((end - start) / 1e-3)
     us = {kind: 1e6 * c / steps for kind, c in zip(KINDS, cpu)}
     by_steps = round(BY_STEP_SPAN / 1e-3) / per_period

@@ -58,7 +58,6 @@ from __future__ import annotations
 
 import dataclasses as dc
 import gc
-import multiprocessing as mp
 import os
 import sys
 import time
@@ -413,10 +412,7 @@ def _lockstep_worker(conn, which: str, kp: float, t_knots, q_knots, q_start) -> 
     sim.Initialize()
     gc.collect()
     conn.send("ready")
-    while (t := conn.recv()) is not None:
-        c0 = time.thread_time()
-        sim.AdvanceTo(t)
-        conn.send(time.thread_time() - c0)
+    C.serve_lockstep(conn, sim)
 
 
 SEPARATE = ("full", "full_removal", "baseline_matched")
@@ -427,33 +423,8 @@ def separate_round(path: dict, kp: float, span: float, k: int) -> dict:
     a fresh process (a heap of its own, as in a user's run), advanced in lockstep CHUNK pieces, which one goes first
     rotating; thread CPU per diagram."""
     la = loadavg()
-    ctx = mp.get_context("spawn")
-    procs, conns = [], []
-    for which in SEPARATE:
-        parent, child = ctx.Pipe()
-        proc = ctx.Process(target=_lockstep_worker, args=(child, which, kp, path["t"], path["q"], path["q"][0]))
-        proc.start()
-        procs.append(proc)
-        conns.append(parent)
-    try:
-        for conn in conns:
-            if conn.recv() != "ready":
-                raise RuntimeError("separate: a worker did not get ready")
-        cpu, t, n = [0.0] * len(SEPARATE), 0.0, 0
-        while t < span - 1e-9:
-            t, n = min(span, t + CHUNK), n + 1
-            for j in range(len(SEPARATE)):
-                i = (n + k + j) % len(SEPARATE)
-                conns[i].send(t)
-                cpu[i] += conns[i].recv()
-    finally:
-        for conn in conns:
-            try:
-                conn.send(None)
-            except OSError:  # that worker has already died (its error is what the parent saw)
-                pass
-        for proc in procs:
-            proc.join(60)
+    with C.Lockstep(_lockstep_worker, [(which, kp, path["t"], path["q"], path["q"][0]) for which in SEPARATE]) as ls:
+        cpu = ls.advance(0.0, span, CHUNK, k)
     out = {"round": k, "load_avg": la, "simulated_s": span}
     out.update({f"{name}_cpu_s": c for name, c in zip(SEPARATE, cpu)})
     out["ratio"] = out["full_cpu_s"] / out["baseline_matched_cpu_s"]

@@ -16,7 +16,6 @@ the CPU ratio this / reference per round, and the logs' differences.
 from __future__ import annotations
 
 import importlib
-import multiprocessing as mp
 import os
 import shutil
 import sys
@@ -79,8 +78,8 @@ def _log_differences(this_logs: dict, ref_logs: dict) -> dict:
 
 
 def _separate_worker(conn, checkout: str) -> None:
-    """The chamfer diagram of ``checkout``'s package in this process: build, say ready, advance to each time sent
-    (answering with the chunk's thread CPU), and on None send the logs."""
+    """The chamfer diagram of ``checkout``'s package in this process (a :class:`_common.Lockstep` worker);
+    ``("logs",)`` answers with its logs."""
     for name in [m for m in sys.modules if m == "geodmp_drake" or m.startswith("geodmp_drake.")]:
         del sys.modules[name]  # the bench's own imports came from this checkout; the worker's must be its own
     sys.path.insert(0, checkout)
@@ -89,42 +88,15 @@ def _separate_worker(conn, checkout: str) -> None:
         raise RuntimeError(f"geodmp_drake came from {package.__file__}, not from {checkout}")
     gd, sim = _build("geodmp_drake")
     conn.send("ready")
-    while (t := conn.recv()) is not None:
-        c0 = time.thread_time()
-        sim.AdvanceTo(t)
-        conn.send(time.thread_time() - c0)
-    conn.send({name: np.asarray(lg.FindLog(sim.get_context()).data()).copy() for name, lg in gd.loggers.items()})
+    C.serve_lockstep(conn, sim, {"logs": lambda: {name: np.asarray(lg.FindLog(sim.get_context()).data()).copy()
+                                                  for name, lg in gd.loggers.items()}})
 
 
 def separate_round(this: Path, ref: Path, start: float, end: float, k: int) -> dict:
-    ctx = mp.get_context("spawn")
-    procs, conns = [], []
-    for checkout in (this, ref):
-        parent, child = ctx.Pipe()
-        proc = ctx.Process(target=_separate_worker, args=(child, str(checkout)))
-        proc.start()
-        procs.append(proc)
-        conns.append(parent)
-    try:
-        for conn in conns:
-            if not conn.poll(600) or conn.recv() != "ready":
-                raise RuntimeError("--separate: a worker did not get ready")
+    with C.Lockstep(_separate_worker, [(str(this),), (str(ref),)]) as ls:
         load = os.getloadavg()
-        cpu, t = [0.0, 0.0], 0.0
-        while t < end - 1e-9:
-            t = min(end, t + CHUNK)
-            first = (int(round(t / CHUNK)) + k) % 2
-            for i in (first, 1 - first):
-                conns[i].send(t)
-                dt = conns[i].recv()
-                if t > start + 1e-9:
-                    cpu[i] += dt
-        for conn in conns:
-            conn.send(None)
-        logs = [conn.recv() for conn in conns]
-    finally:
-        for proc in procs:
-            proc.join(60)
+        cpu = ls.advance(0.0, end, CHUNK, k, count_after=start)
+        logs = [ls.ask(i, ("logs",)) for i in range(2)]
     steps = (end - start) / 1e-3
     return {"load_average": load, "this_us_per_step": 1e6 * cpu[0] / steps, "ref_us_per_step": 1e6 * cpu[1] / steps,
             "ratio": cpu[0] / cpu[1], "logs": _log_differences(*logs)}
