@@ -60,8 +60,8 @@ def environment() -> dict:
     return env
 
 
-CORE_MODULES = ("__init__", "quaternion", "demonstration", "phase", "timing", "metrics", "synthetic", "skill", "time_skill",
-                "cli", "surface", "surface_fields", "surface_grid", "surface_support", "surface_paths", "surface_io",
+CORE_MODULES = ("__init__", "quaternion", "demonstration", "smoothing", "resampling", "phase", "timing", "metrics",
+                "synthetic", "skill", "time_skill", "cli", "surface", "surface_fields", "surface_grid", "surface_support", "surface_paths", "surface_io",
                 "orientation_field", "orientation_grid", "synthetic_surfaces", "validation")
 
 

@@ -4,8 +4,10 @@ phase) and simulated in Drake.
 The learning core (this package's top-level modules and :mod:`geodmp_drake.primitives`) needs only numpy and
 scipy; Drake is imported by :mod:`geodmp_drake.systems`, :mod:`geodmp_drake.station` and the diagram builder.
 """
-from .demonstration import Demonstration, read_csv, resample_by_length, smooth, write_csv
+from .demonstration import Demonstration, read_csv, write_csv
+from .resampling import resample_by_length
 from .skill import GrindingSkill, SkillConfig, SkillRollout
+from .smoothing import smooth
 from .time_skill import TimeDmpSkill
 
 __all__ = ["Demonstration", "GrindingSkill", "TimeDmpSkill", "SkillConfig", "SkillRollout", "read_csv", "write_csv",

@@ -1,7 +1,7 @@
 """Several demonstrations of one motion: aligned on the shared phase by dynamic time warping and averaged.
 
 Each demonstration is first resampled at equal steps of its own pose-path length
-(:func:`~geodmp_drake.demonstration.resample_by_length`), which already removes pace and pauses; what is left to
+(:func:`~geodmp_drake.resampling.resample_by_length`), which already removes pace and pauses; what is left to
 align are the local differences of length (a repeat wanders sideways, noise lengthens a path locally).
 :func:`dtw_path` aligns two such sample sets under the pose metric ``|dp|^2 + (l dtheta)^2`` of the phase (the
 paper's DTW of multiple demonstrations), on a coarse grid inside a band around the diagonal; the matched pairs
@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import quaternion as quat
-from .demonstration import LengthSamples
 from .phase import pose_path_length
+from .resampling import LengthSamples
 
 __all__ = ["dtw_path", "screen", "AlignedDemonstrations", "average_demonstrations", "intrinsic_mean"]
 

@@ -2,7 +2,7 @@
 
 In arc length a reversal is a curvature singularity (the path's direction flips within a vanishing length), a spike
 no set of Gaussian bases represents; a time phase passes it smoothly.  :func:`find_reversals` finds them so that
-:func:`~geodmp_drake.demonstration.resample_by_length` can add a time term to the phase's metric there and nowhere
+:func:`~geodmp_drake.resampling.resample_by_length` can add a time term to the phase's metric there and nowhere
 else (a slow-down that keeps its direction, such as an approach to a pause, keeps the pure pose-path length).
 
 A *slow stretch* is a maximal run of samples whose translation speed is below ``level`` x the median moving speed;

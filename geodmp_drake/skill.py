@@ -4,8 +4,8 @@
     run = skill.execute(feed_rate=0.02, dt=1e-3)            # a Demonstration sampled at 1 kHz
     skill.save("chamfer.npz"); GrindingSkill.load("chamfer.npz")
 
-Fitting smooths the demonstration (:func:`~geodmp_drake.demonstration.smooth`), removes its pauses and resamples it
-at equal steps of pose-path length (:func:`~geodmp_drake.demonstration.resample_by_length`), then fits each primitive
+Fitting smooths the demonstration (:func:`~geodmp_drake.smoothing.smooth`), removes its pauses and resamples it
+at equal steps of pose-path length (:func:`~geodmp_drake.resampling.resample_by_length`), then fits each primitive
 as a function of that one progress ``sigma``.  A rollout integrates the primitives once on the ``sigma`` grid
 (:class:`~geodmp_drake.rollout.SkillRollout`): since nothing in them depends on time, execution at any feed rate, or
 online in a Drake diagram, only maps time to ``sigma`` (:mod:`geodmp_drake.timing`) and reads the rollout there.
@@ -17,11 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .alignment import average_demonstrations
-from .demonstration import Demonstration, LengthSamples, resample_by_length, smooth_for_speed
+from .demonstration import Demonstration
 from .primitives import AlDmp, DmpGains, ForceRbf, GeoDmp
 from .phase_sync import PhaseMap, position_phase_map
 from .primitives.validation import check_quaternion, check_vector
+from .resampling import LengthSamples, resample_by_length
 from .rollout import SkillRollout, _phase_at, rollout_skill
+from .smoothing import smooth_for_speed
 from .timing import PhaseIntegrator, check_rates, phase_rate_limit, rate_profile, time_parametrize, times_from_rates
 
 __all__ = ["GrindingSkill", "SkillRollout", "SkillConfig"]
@@ -37,9 +39,9 @@ class SkillConfig:
     smoothing : std [s] of the Gaussian low-pass applied to the demonstration before anything is differentiated.
     smoothing_length : the most path [m] the low-pass may average over at the motion's fast speed (95th
         percentile): a fast motion gets a shorter time constant
-        (:func:`~geodmp_drake.demonstration.smoothing_for_speed`); None keeps ``smoothing`` whatever the speed.
+        (:func:`~geodmp_drake.smoothing.smoothing_for_speed`); None keeps ``smoothing`` whatever the speed.
     speed_floor : a time term ``(c dt)^2`` in the phase's metric, ``c`` = this fraction of the median moving speed
-        (:func:`~geodmp_drake.demonstration.resample_by_length`); 0 is the pure pose-path length.
+        (:func:`~geodmp_drake.resampling.resample_by_length`); 0 is the pure pose-path length.
     reversal_floor : the same time term only at the motion's reversals (:mod:`geodmp_drake.reversals`: the direction
         of motion turns by more than 90 deg across a speed minimum), faded in and out over each one's window; where
         none is found the phase is the pure pose-path length; :class:`GrindingSkill` only.

@@ -8,8 +8,8 @@ from dataclasses import asdict
 
 import numpy as np
 
-from .demonstration import LengthSamples
 from .primitives import AlDmp, ForceRbf, GeoDmp
+from .resampling import LengthSamples
 from .reversals import Reversal
 from .timing import check_pose_fraction
 

@@ -22,11 +22,13 @@ from __future__ import annotations
 import numpy as np
 
 from . import quaternion as quat
-from .demonstration import Demonstration, LengthSamples, smooth_for_speed
+from .demonstration import Demonstration
 from .phase import pose_path_length
 from .primitives import AlDmp, ForceRbf, GeoDmp
+from .resampling import LengthSamples
 from .rollout import rollout_skill
 from .skill import SkillConfig, SkillRollout, check_demonstration
+from .smoothing import smooth_for_speed
 from .timing import PhaseIntegrator, check_rates
 
 __all__ = ["TimeDmpSkill", "uniform_in_time"]

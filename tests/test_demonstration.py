@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 
 from geodmp_drake import quaternion as quat
-from geodmp_drake.demonstration import (CSV_COLUMNS, Demonstration, read_csv, resample_by_length, smooth,
-                                        write_csv)
+from geodmp_drake.demonstration import CSV_COLUMNS, Demonstration, read_csv, write_csv
 from geodmp_drake.phase import pose_path_length
+from geodmp_drake.resampling import resample_by_length
+from geodmp_drake.smoothing import smooth
 
 from conftest import all_finite, assert_same_rotation, rest_profile, rotation_about
 

@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 
 from geodmp_drake import quaternion as quat
-from geodmp_drake.demonstration import resample_by_length, smooth, smoothing_for_speed
 from geodmp_drake.metrics import PathReference
 from geodmp_drake.primitives import AlDmp, GeoDmp
 from geodmp_drake.primitives.dmp import euclidean_rollout, euler_targets, quaternion_euler_targets, quaternion_rollout
 from geodmp_drake.primitives.dmp import DmpGains
+from geodmp_drake.resampling import resample_by_length
 from geodmp_drake.skill import GrindingSkill
+from geodmp_drake.smoothing import smooth, smoothing_for_speed
 from geodmp_drake.synthetic import chamfer_demonstration
 from geodmp_drake.synthetic_motions import chamfer_repeats, wiping_demonstration
 

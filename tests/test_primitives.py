@@ -10,11 +10,12 @@ import pytest
 
 from geodmp_drake import quaternion as quat
 from geodmp_drake import synthetic
-from geodmp_drake.demonstration import resample_by_length, smooth
 from geodmp_drake.metrics import PathReference, orientation_error_at_position
 from geodmp_drake.phase import DEFAULT_ALPHA_X, RbfBasis, phase_variable, pose_path_length
 from geodmp_drake.primitives import AlDmp, DmpGains, ForceRbf, GeoDmp, QuatDmp, RiemannianDmp
 from geodmp_drake.primitives.dmp import smoothstep5
+from geodmp_drake.resampling import resample_by_length
+from geodmp_drake.smoothing import smooth
 
 from conftest import all_finite, assert_same_rotation, rotation_about
 

@@ -7,11 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from geodmp_drake.demonstration import Demonstration, resample_by_length, smooth
+from geodmp_drake.demonstration import Demonstration
 from geodmp_drake.metrics import feed_deviation
 from geodmp_drake.primitives.dmp import euler_targets
+from geodmp_drake.resampling import resample_by_length
 from geodmp_drake.reversals import Reversal, find_reversals, reversal_weight
 from geodmp_drake.skill import GrindingSkill, SkillConfig
+from geodmp_drake.smoothing import smooth
 from geodmp_drake.synthetic import chamfer_demonstration
 from geodmp_drake.synthetic_motions import wiping_demonstration
 from geodmp_drake.timing import PhaseIntegrator, rate_profile

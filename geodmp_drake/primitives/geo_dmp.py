@@ -7,7 +7,7 @@ The forcing term carries the guarded ``diag(log(q_g * conj(q_0)))`` of eq. 32.
 The paper's two admitted weaknesses are fixed here, not inherited:
 
 * *Sampling-rate sensitivity.*  The learning targets ``eta`` and ``eta'`` are differentiated on the resampled,
-  smoothed grid of equal path-length steps (:func:`geodmp_drake.demonstration.resample_by_length`), never on
+  smoothed grid of equal path-length steps (:func:`geodmp_drake.resampling.resample_by_length`), never on
   the raw samples, so a 1 kHz recording gives the same primitive as a 100 Hz one.
 * *Goal convergence.*  The remaining goal error at the end of the path (the forcing term's fit residual) is
   blended out over the last part of the path, so the primitive ends exactly at ``q_g``; at execution the phase
