@@ -45,7 +45,7 @@ import _common as C  # noqa: E402
 
 from geodmp_drake import quaternion as quat  # noqa: E402
 from geodmp_drake.metrics import PathReference, motion_errors, orientation_error_at_position  # noqa: E402
-from geodmp_drake.phase import RbfBasis, phase_variable  # noqa: E402
+from geodmp_drake.phase import phase_variable  # noqa: E402
 from geodmp_drake.primitives.dmp import ForcingTerm  # noqa: E402
 from geodmp_drake.skill import GrindingSkill  # noqa: E402
 from geodmp_drake.synthetic import ChamferGeometry, chamfer_demonstration  # noqa: E402
@@ -335,7 +335,7 @@ def main(argv=None) -> int:
                           ("truth_turn_rate_at_max_deg_per_mm", "turn deg/mm", ".3f"),
                           ("rollout_position_samples_orientation_at_max_deg", "pos only", ".3f"),
                           ("samples_position_rollout_orientation_at_max_deg", "ori only", ".3f")]))
-    print(f"\ntime arm on the chamfer (mean max / RMS): "
+    print("\ntime arm on the chamfer (mean max / RMS): "
           + ", ".join(f"N = {n}: {v['orientation_max_mean']:.3f} / {v['orientation_rms_mean']:.3f}"
                       for n, v in reference.items()))
     print(C.table(rows, [("lever", "lever", ""), ("n_basis", "N", "d"), ("floor_max", "floor", ".3f"),

@@ -35,6 +35,9 @@ def test_the_grid_is_the_best_held_out_pass_score_of_those_tried(auto):
     for a in (i - 1, i + 1):
         if 0 <= a < len(CANDIDATES) and (CANDIDATES[a], c.grid[1]) in c.scores:
             assert c.scores[CANDIDATES[a], c.grid[1]] >= c.scores[c.grid]
+    for b in (j - 1, j + 1):
+        if 0 <= b < len(CANDIDATES) and (c.grid[0], CANDIDATES[b]) in c.scores:
+            assert c.scores[c.grid[0], CANDIDATES[b]] >= c.scores[c.grid]
     d = c.as_dict()
     assert d["grid"] == list(c.grid) and len(d["scores_m"]) == len(c.scores)
 
