@@ -61,8 +61,9 @@ def environment() -> dict:
 
 
 CORE_MODULES = ("__init__", "quaternion", "demonstration", "smoothing", "resampling", "phase", "timing", "metrics",
-                "synthetic", "skill", "time_skill", "cli", "surface", "surface_fields", "surface_grid", "surface_support", "surface_paths", "surface_io",
-                "orientation_field", "orientation_grid", "synthetic_surfaces", "validation")
+                "synthetic", "skill", "time_skill", "cli", "surface", "surface_fields", "surface_grid",
+                "surface_support", "surface_paths", "surface_io", "orientation_field", "orientation_grid",
+                "synthetic_surfaces", "validation")
 
 
 def library_fingerprint() -> dict:

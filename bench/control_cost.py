@@ -127,15 +127,16 @@ def _worker(conn, kind: str, kp: float, start: float, t_end: float) -> None:
     C.serve_lockstep(conn, sim, {"steps": steps, "check": check})
 
 
-def one_round(k: int, kp: float, start: float, end: float, per_period: int) -> dict:
+def one_round(k: int, kp: float, start: float, end: float, h: float, per_period: int) -> dict:
+    """One round of fresh processes (``h`` the plant step [s], ``per_period`` plant steps per control period)."""
     with C.Lockstep(_worker, [(kind, kp, start, end + BY_STEP_SPAN) for kind in KINDS]) as ls:
         cpu = ls.advance(start, end, CHUNK, k)
         # one after the other: a second each
         by_step = {kind: ls.ask(i, ("steps", end + BY_STEP_SPAN, per_period)) for i, kind in enumerate(KINDS[:2])}
         deviation = ls.ask(1, ("check",))
-    steps = round((end - start) / 1e-3)
+    steps = round((end - start) / h)
     us = {kind: 1e6 * c / steps for kind, c in zip(KINDS, cpu)}
-    by_steps = round(BY_STEP_SPAN / 1e-3) / per_period
+    by_steps = round(BY_STEP_SPAN / h) / per_period
     return {"round": k, "load_avg": SS.loadavg(), **{f"{kind}_us_per_step": v for kind, v in us.items()},
             "control_chain_us_per_step": us["full"] - us["replay"],
             "full_over_baseline": us["full"] / us["baseline_matched"],
@@ -163,7 +164,7 @@ def main(argv=None) -> int:
     per_period = round(scenario.control_period / scenario.plant_config.time_step)
     rows = []
     for k in range(rounds):
-        rows.append(one_round(k, args.kp, args.start, end, per_period))
+        rows.append(one_round(k, args.kp, args.start, end, scenario.plant_config.time_step, per_period))
         r = rows[-1]
         print(f"round {k}: full {r['full_us_per_step']:.0f}, replay {r['replay_us_per_step']:.0f}, baseline "
               f"{r['baseline_matched_us_per_step']:.0f} us/step (load {r['load_avg'][0]})", flush=True)

@@ -79,7 +79,7 @@ def _log_differences(this_logs: dict, ref_logs: dict) -> dict:
 
 def _separate_worker(conn, checkout: str) -> None:
     """The chamfer diagram of ``checkout``'s package in this process (a :class:`_common.Lockstep` worker);
-    ``("logs",)`` answers with its logs."""
+    ``("logs",)`` answers with its logs, ``("time_step",)`` with its plant step [s]."""
     for name in [m for m in sys.modules if m == "geodmp_drake" or m.startswith("geodmp_drake.")]:
         del sys.modules[name]  # the bench's own imports came from this checkout; the worker's must be its own
     sys.path.insert(0, checkout)
@@ -88,8 +88,10 @@ def _separate_worker(conn, checkout: str) -> None:
         raise RuntimeError(f"geodmp_drake came from {package.__file__}, not from {checkout}")
     gd, sim = _build("geodmp_drake")
     conn.send("ready")
-    C.serve_lockstep(conn, sim, {"logs": lambda: {name: np.asarray(lg.FindLog(sim.get_context()).data()).copy()
-                                                  for name, lg in gd.loggers.items()}})
+    C.serve_lockstep(conn, sim, {
+        "logs": lambda: {name: np.asarray(lg.FindLog(sim.get_context()).data()).copy()
+                         for name, lg in gd.loggers.items()},
+        "time_step": lambda: gd.scenario.plant_config.time_step})
 
 
 def separate_round(this: Path, ref: Path, start: float, end: float, k: int) -> dict:
@@ -97,7 +99,7 @@ def separate_round(this: Path, ref: Path, start: float, end: float, k: int) -> d
         load = os.getloadavg()
         cpu = ls.advance(0.0, end, CHUNK, k, count_after=start)
         logs = [ls.ask(i, ("logs",)) for i in range(2)]
-    steps = (end - start) / 1e-3
+        steps = (end - start) / ls.ask(0, ("time_step",))
     return {"load_average": load, "this_us_per_step": 1e6 * cpu[0] / steps, "ref_us_per_step": 1e6 * cpu[1] / steps,
             "ratio": cpu[0] / cpu[1], "logs": _log_differences(*logs)}
 

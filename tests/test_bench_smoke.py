@@ -91,6 +91,16 @@ def test_control_cost_quick(tmp_path):
     assert "the control chain (full - replay)" in proc.stdout
 
 
+def test_idle_cost_quick(tmp_path):
+    _run("idle_cost.py", tmp_path, "--count", "3")
+    data = json.loads((tmp_path / "idle_cost.json").read_text())
+    kinds = {r["kind"]: r for r in data["rows"]}
+    assert set(kinds) == {"plant_alone", "python_state", "python_publish", "python_update", "cpp_zoh",
+                          "python_groups"}
+    assert kinds["plant_alone"]["extra_us_per_step"] == 0.0 and kinds["python_state"]["count"] == 3
+    assert all(r["us_per_step"] > 0.0 and len(r["by_place_us"]) == 4 for r in data["rows"])
+
+
 def test_surface_encoding_quick(tmp_path):
     proc = _run("surface_encoding.py", tmp_path)
     data = json.loads((tmp_path / "surface_encoding.json").read_text())
