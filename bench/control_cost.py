@@ -42,6 +42,7 @@ from pydrake.systems.primitives import TrajectorySource  # noqa: E402
 from pydrake.trajectories import PiecewisePolynomial  # noqa: E402
 
 from geodmp_drake.contact_log import add_contact_log  # noqa: E402
+from geodmp_drake.diagram import build_grinding_diagram  # noqa: E402
 from geodmp_drake.runner import skill_from_scenario  # noqa: E402
 from geodmp_drake.scenario import Scenario  # noqa: E402
 from geodmp_drake.station import add_grinding_station  # noqa: E402
@@ -98,7 +99,7 @@ def _worker(conn, kind: str, kp: float, start: float, t_end: float) -> None:
         traj, reference, q0 = recorded_torque(scenario, skill, t_end)
         sim, log = replay_simulator(scenario, traj, q0)
     else:
-        gd0 = SS.build_grinding_diagram(scenario, skill)
+        gd0 = build_grinding_diagram(scenario, skill)  # for its start posture and approach time
         traj, _, path = SS.pressed_joint_trajectory(scenario, skill, gd0.q0, gd0.grinding_start, t_end + 1.0,
                                                     SS.MATCHED_DEPTH)
         sim = SS.baseline_simulator(scenario, traj, path["q"][0], kp)
