@@ -276,19 +276,33 @@ class Lockstep:
         return self.conns[i].recv()
 
     def advance(self, t0: float, t1: float, chunk: float, k: int = 0, count_after: float | None = None) -> list:
-        """Every worker advanced from ``t0`` to ``t1`` in ``chunk`` pieces, one after the other (which one goes
-        first rotates with the chunk and with ``k``); each one's thread CPU summed over the chunks that end after
-        ``count_after`` (default: all)."""
-        n_workers = len(self.conns)
-        cpu, t, n = [0.0] * n_workers, t0, 0
-        while t < t1 - 1e-9:
-            t, n = min(t1, t + chunk), n + 1
-            for j in range(n_workers):
-                i = (n + k + j) % n_workers
-                dt = self.ask(i, t)
-                if count_after is None or t > count_after + 1e-9:
-                    cpu[i] += dt
-        return cpu
+        """Every worker advanced as :func:`advance_in_turn` does; each one's thread CPU [s]."""
+        return advance_in_turn(self.ask, len(self.conns), t0, t1, chunk, k, count_after)
+
+
+def advance_in_turn(advance, count: int, t0: float, t1: float, chunk: float, k: int = 0,
+                    count_after: float | None = None) -> list:
+    """``count`` simulators advanced from ``t0`` to ``t1`` in ``chunk`` pieces, one after the other: ``advance(i,
+    t)`` moves simulator i to t and returns the CPU time [s] it took.  Which one goes first rotates with the chunk
+    and with ``k``; each one's CPU is summed over the chunks that end after ``count_after`` (default: all)."""
+    cpu, t, n = [0.0] * count, t0, 0
+    while t < t1 - 1e-9:
+        t, n = min(t1, t + chunk), n + 1
+        for j in range(count):
+            i = (n + k + j) % count
+            dt = advance(i, t)
+            if count_after is None or t > count_after + 1e-9:
+                cpu[i] += dt
+    return cpu
+
+
+def timed_advance(sims: list):
+    """``advance(i, t)`` for :func:`advance_in_turn` over simulators in this process (thread CPU [s])."""
+    def advance(i: int, t: float) -> float:
+        c0 = time.thread_time()
+        sims[i].AdvanceTo(t)
+        return time.thread_time() - c0
+    return advance
 
 
 def serve_lockstep(conn, sim, handlers: dict | None = None) -> None:
@@ -298,6 +312,4 @@ def serve_lockstep(conn, sim, handlers: dict | None = None) -> None:
         if isinstance(message, tuple):
             conn.send(handlers[message[0]](*message[1:]))
             continue
-        c0 = time.thread_time()
-        sim.AdvanceTo(message)
-        conn.send(time.thread_time() - c0)
+        conn.send(timed_advance([sim])(0, message))

@@ -69,14 +69,17 @@ def recorded_torque(scenario: Scenario, skill, t_end: float):
     return traj, np.asarray(gd.loggers["contact"].FindLog(sim.get_context()).data()).copy(), gd.q0
 
 
-def replay_simulator(scenario: Scenario, traj, q0):
-    """(Simulator, contact logger) of the station alone driven by ``traj`` (torques) from ``q0``."""
+def replay_simulator(scenario: Scenario, traj, q0, add=None):
+    """(Simulator, contact logger) of the station alone driven by ``traj`` (torques) from ``q0``; ``add(builder)``,
+    if given, adds systems of its own before the diagram is built."""
     builder = DiagramBuilder()
     station = add_grinding_station(builder, scenario.tool, scenario.workpiece, scenario.real_workpiece_pose(),
                                    config=scenario.plant_config)
     source = builder.AddNamedSystem("recorded_torque", TrajectorySource(traj))
     builder.Connect(source.get_output_port(), station.plant.get_actuation_input_port(station.iiwa))
     log = add_contact_log(builder, station)
+    if add is not None:
+        add(builder)
     sim = Simulator(builder.Build())
     ApplySimulatorConfig(scenario.simulator_config, sim)
     plant = station.plant

@@ -29,14 +29,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C  # noqa: E402
 import control_cost as CC  # noqa: E402
 
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator  # noqa: E402
-from pydrake.systems.framework import DiagramBuilder, LeafSystem  # noqa: E402
-from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource, ZeroOrderHold  # noqa: E402
+from pydrake.systems.analysis import Simulator  # noqa: E402
+from pydrake.systems.framework import LeafSystem  # noqa: E402
+from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold  # noqa: E402
 
-from geodmp_drake.contact_log import add_contact_log  # noqa: E402
 from geodmp_drake.runner import skill_from_scenario  # noqa: E402
 from geodmp_drake.scenario import Scenario  # noqa: E402
-from geodmp_drake.station import add_grinding_station  # noqa: E402
 
 START = 3.0  # [s] simulated before the timed span
 
@@ -56,26 +54,23 @@ class _Idle(LeafSystem):
 
 
 def build(kind: str, count: int, scenario: Scenario, traj, q0) -> Simulator:
-    builder = DiagramBuilder()
-    station = add_grinding_station(builder, scenario.tool, scenario.workpiece, scenario.real_workpiece_pose(),
-                                   config=scenario.plant_config)
-    source = builder.AddSystem(TrajectorySource(traj))
-    builder.Connect(source.get_output_port(), station.plant.get_actuation_input_port(station.iiwa))
-    add_contact_log(builder, station)
+    """bench/control_cost.py's replay with ``count`` idle systems of ``kind``, simulated to START."""
     period = scenario.control_period
-    for _ in range(count if kind not in ("plant_alone", "python_groups") else 0):
-        if kind == "cpp_zoh":
-            zoh = builder.AddSystem(ZeroOrderHold(period, 1))
-            builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(), zoh.get_input_port())
-        else:
-            builder.AddSystem(_Idle(1 if kind != "python_publish" else 0,
-                                    {"python_publish": "publish", "python_update": "update"}.get(kind), period))
-    if kind == "python_groups":
-        builder.AddSystem(_Idle(count, None, period))
-    sim = Simulator(builder.Build())
-    ApplySimulatorConfig(scenario.simulator_config, sim)
-    plant = station.plant
-    plant.SetPositions(plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), station.iiwa, q0)
+
+    def add(builder):
+        if kind == "python_groups":
+            builder.AddSystem(_Idle(count, None, period))
+            return
+        for _ in range(count if kind != "plant_alone" else 0):
+            if kind == "cpp_zoh":
+                zoh = builder.AddSystem(ZeroOrderHold(period, 1))
+                builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(),
+                                zoh.get_input_port())
+            else:
+                builder.AddSystem(_Idle(1 if kind != "python_publish" else 0,
+                                        {"python_publish": "publish", "python_update": "update"}.get(kind), period))
+
+    sim, _ = CC.replay_simulator(scenario, traj, q0, add)
     sim.Initialize()
     sim.AdvanceTo(START)
     return sim

@@ -384,15 +384,8 @@ def chunked_round(scenario: Scenario, skill, traj, q_start, kp: float, span: flo
         sims = [baseline_simulator(scenario, traj, q_start, kp), full_simulator(scenario, skill)][::-1]
     for sim in sims:
         sim.Initialize()
-    cpu, t, n = [0.0, 0.0], 0.0, 0
     gc.collect()
-    while t < span - 1e-9:
-        t, n = min(span, t + CHUNK), n + 1
-        first = (n + k) % 2
-        for i in (first, 1 - first):
-            c0 = time.thread_time()
-            sims[i].AdvanceTo(t)
-            cpu[i] += time.thread_time() - c0
+    cpu = C.advance_in_turn(C.timed_advance(sims), 2, 0.0, span, CHUNK, k)
     return {"round": k, "load_avg": la, "built_first": "full" if k % 2 == 0 else "baseline_matched",
             "simulated_s": span, "full_cpu_s": cpu[0], "baseline_matched_cpu_s": cpu[1], "ratio": cpu[0] / cpu[1]}
 

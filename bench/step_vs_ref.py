@@ -20,7 +20,6 @@ import os
 import shutil
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -49,15 +48,7 @@ def one_round(start: float, end: float, k: int) -> dict:
     # Which diagram is built first alternates by round too (the second one built runs ~1-2 % cheaper: memory).
     runs = [_build("geodmp_drake"), _build(REF)] if k % 2 == 0 else [_build(REF), _build("geodmp_drake")][::-1]
     load = os.getloadavg()
-    cpu, t = [0.0, 0.0], 0.0
-    while t < end - 1e-9:
-        t = min(end, t + CHUNK)
-        first = (int(round(t / CHUNK)) + k) % 2
-        for i in (first, 1 - first):
-            c0 = time.thread_time()
-            runs[i][1].AdvanceTo(t)
-            if t > start + 1e-9:
-                cpu[i] += time.thread_time() - c0
+    cpu = C.advance_in_turn(C.timed_advance([sim for _, sim in runs]), 2, 0.0, end, CHUNK, k, count_after=start)
     diffs = _log_differences(*({name: gd.loggers[name].FindLog(sim.get_context()).data() for name in gd.loggers}
                                for gd, sim in runs))
     steps = (end - start) / runs[0][0].scenario.plant_config.time_step
