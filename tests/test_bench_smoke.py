@@ -101,6 +101,18 @@ def test_idle_cost_quick(tmp_path):
     assert all(r["us_per_step"] > 0.0 and len(r["by_place_us"]) == 4 for r in data["rows"])
 
 
+@pytest.mark.parametrize("script, args, message", [
+    ("control_cost.py", ["--kp", "-1"], "--kp: expected a joint stiffness > 0, got -1.0"),
+    ("control_cost.py", ["--start", "5", "--end", "4"], "expected 0 <= start < end"),
+    ("idle_cost.py", ["--count", "0"], "--count: expected at least 1 system, got 0"),
+])
+def test_cost_benches_refuse_bad_arguments(tmp_path, script, args, message):
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.run([sys.executable, str(ROOT / "bench" / script), "--out", str(tmp_path), *args], cwd=ROOT,
+                          env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode != 0 and message in proc.stderr, proc.stderr[-2000:]
+
+
 def test_surface_encoding_quick(tmp_path):
     proc = _run("surface_encoding.py", tmp_path)
     data = json.loads((tmp_path / "surface_encoding.json").read_text())
